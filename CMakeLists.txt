@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(softbench VERSION 0.1.0 LANGUAGES C CXX)
+
+# softbench: Bullet soft bodies as ground truth, an OSMesa depth camera, and the
+# lattice/ARAP tracking + shape-servoing controller of Shetab-Bushehri et al. (T-RO 2023).
+#
+# Module graph (enforced by the link graph):
+#   softbench::common      value types shared by everyone (clouds, poses, twists, intrinsics)
+#   softbench::sim         Bullet soft-body ground truth         -> common
+#   softbench::render      OSMesa depth camera + D435 noise       -> common
+#   softbench::lattice     lattice model + ARAP core              -> common      (never engine)
+#   softbench::tracking    the paper's tracking pipeline          -> lattice     (never engine)
+#   softbench::servo       Jacobians, control law, planner        -> lattice     (never engine)
+#   softbench::bench       episodes, scenarios, metrics, results  -> everything
+#   softbench              the CLI executable                     -> bench
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# -O2 and no -g: the CI budget is 2 cores (PCL/Bullet TUs are heavy; -g costs +65 %).
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
+set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
+
+option(SOFTBENCH_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SoftbenchDeps)
+include(SoftbenchWarnings)
+
+add_subdirectory(common)
+add_subdirectory(engine)
+add_subdirectory(controller)
+add_subdirectory(bench)
+
+if(SOFTBENCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,9 @@
+add_library(softbench_common
+  src/check.cpp
+  src/geometry.cpp
+  src/camera.cpp
+)
+add_library(softbench::common ALIAS softbench_common)
+target_include_directories(softbench_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(softbench_common PUBLIC Eigen3::Eigen)
+softbench_target_defaults(softbench_common)

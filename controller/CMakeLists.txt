@@ -1,0 +1,7 @@
+# Controller: sees only clouds, gripper poses and the rest cloud p^u. Never link an
+# engine target (softbench::sim / softbench::render) from here.
+foreach(sub lattice tracking servo)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

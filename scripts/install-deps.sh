@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every Debian package softbench needs to build, test and plot.
+# Idempotent and quiet: runs `apt-get update` once, and only when something is missing.
+# Usage (as root): scripts/install-deps.sh
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libbullet-dev                        # Bullet 3.24, incl. the float64 (double precision) build
+  libeigen3-dev
+  libpcl-dev
+  libsuitesparse-dev
+  libosmesa6-dev
+  catch2
+  libnanoflann-dev
+  libyaml-cpp-dev
+  libcli11-dev
+  nlohmann-json3-dev
+  libfmt-dev
+  libstb-dev
+  python3-matplotlib
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done"
