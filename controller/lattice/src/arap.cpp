@@ -1,2 +1,211 @@
-// Implementation pending (owner: servo/Jacobians). Kept compilable so the tree configures.
+// ARAP core: optimal rotations, right-hand side, energy and the flip-flop solver with
+// fixed ("handle") nodes. Shared by tracking, the Jacobians, the ARAP plant and the planner.
 #include "softbench/lattice/arap.h"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "softbench/common/check.h"
+
+namespace sb::lattice {
+
+namespace {
+
+// Polar factor of F with the reflection fixed: the rotation maximising tr(Rᵀ F).
+// A degenerate (e.g. all-zero) F gives some rotation; a non-finite F gives identity so the
+// caller's finiteness check (not a crash) reports it.
+Mat3 PolarRotation(const Mat3& F) {
+  if (!F.allFinite()) return Mat3::Identity();
+  Eigen::JacobiSVD<Mat3> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 U = svd.matrixU();
+  const Mat3& V = svd.matrixV();
+  // det(U Vᵀ) < 0: flip the column of the smallest singular value (the SVD sorts them
+  // in decreasing order), which costs the least in tr(Rᵀ F).
+  if ((U * V.transpose()).determinant() < 0.0) U.col(2) = -U.col(2);
+  return U * V.transpose();
+}
+
+}  // namespace
+
+void ComputeRotations(const LatticeModel& model, const Points& s, Rotations* R) {
+  SB_CHECK(R != nullptr);
+  const int nl = model.NumNodes();
+  SB_CHECK(s.cols() == nl);
+  R->resize(nl);
+  const auto& off = model.NeighbourOffsets();
+  const auto& idx = model.NeighbourIndices();
+  const auto& w = model.NeighbourWeights();
+  const Points& su = model.RestNodes();
+  for (int i = 0; i < nl; ++i) {
+    Mat3 F = Mat3::Zero();
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      const int j = idx[e];
+      F.noalias() += w[e] * (s.col(i) - s.col(j)) * (su.col(i) - su.col(j)).transpose();
+    }
+    (*R)[i] = PolarRotation(F);
+  }
+}
+
+void ArapRhs(const LatticeModel& model, const Rotations& R, Points* b) {
+  SB_CHECK(b != nullptr);
+  const int nl = model.NumNodes();
+  SB_CHECK(static_cast<int>(R.size()) == nl);
+  b->resize(3, nl);
+  const auto& off = model.NeighbourOffsets();
+  const auto& idx = model.NeighbourIndices();
+  const auto& w = model.NeighbourWeights();
+  const Points& su = model.RestNodes();
+  for (int i = 0; i < nl; ++i) {
+    Vec3 bi = Vec3::Zero();
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      const int j = idx[e];
+      bi.noalias() += (0.5 * w[e]) * (R[i] + R[j]) * (su.col(i) - su.col(j));
+    }
+    b->col(i) = bi;
+  }
+}
+
+double ArapEnergy(const LatticeModel& model, const Points& s, const Rotations& R) {
+  const int nl = model.NumNodes();
+  SB_CHECK(s.cols() == nl && static_cast<int>(R.size()) == nl);
+  const auto& off = model.NeighbourOffsets();
+  const auto& idx = model.NeighbourIndices();
+  const auto& w = model.NeighbourWeights();
+  const Points& su = model.RestNodes();
+  double E = 0.0;
+  for (int i = 0; i < nl; ++i) {
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      const int j = idx[e];
+      E += 0.5 * w[e] * ((s.col(i) - s.col(j)) - R[i] * (su.col(i) - su.col(j))).squaredNorm();
+    }
+  }
+  return E;
+}
+
+void ArapSolveOptions::Validate(const std::string& prefix) const {
+  if (max_iterations < 1) InvalidArgument(prefix + ".max_iterations", max_iterations, "must be >= 1");
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+    InvalidArgument(prefix + ".tolerance", tolerance, "must be finite and > 0");
+}
+
+const char* ToString(ArapStatus s) {
+  switch (s) {
+    case ArapStatus::kConverged: return "converged";
+    case ArapStatus::kMaxIterations: return "max_iterations";
+    case ArapStatus::kFactorizationFailed: return "factorization_failed";
+    case ArapStatus::kNonFinite: return "non_finite";
+  }
+  return "unknown";
+}
+
+ArapSolver::ArapSolver(const LatticeModel& model, std::vector<int> fixed_nodes)
+    : model_(&model), fixed_(std::move(fixed_nodes)) {
+  const int nl = model.NumNodes();
+  std::vector<int> fixed_slot(nl, -1);
+  for (int k = 0; k < static_cast<int>(fixed_.size()); ++k) {
+    const int n = fixed_[k];
+    if (n < 0 || n >= nl)
+      InvalidArgument("arap.fixed_nodes[" + std::to_string(k) + "]", n,
+                      "must be a node index in [0, " + std::to_string(nl) + ")");
+    if (fixed_slot[n] >= 0)
+      InvalidArgument("arap.fixed_nodes[" + std::to_string(k) + "]", n, "duplicate fixed node");
+    fixed_slot[n] = k;
+  }
+  free_slot_.assign(nl, -1);
+  for (int i = 0; i < nl; ++i) {
+    if (fixed_slot[i] < 0) {
+      free_slot_[i] = static_cast<int>(free_.size());
+      free_.push_back(i);
+    }
+  }
+  const int nf = static_cast<int>(free_.size());
+  const int nk = static_cast<int>(fixed_.size());
+  const Eigen::SparseMatrix<double>& L = model.Laplacian();
+  std::vector<Eigen::Triplet<double>> tff, tfk;
+  for (int c = 0; c < L.outerSize(); ++c) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(L, c); it; ++it) {
+      const int r = static_cast<int>(it.row()), col = static_cast<int>(it.col());
+      if (free_slot_[r] < 0) continue;
+      if (free_slot_[col] >= 0) tff.emplace_back(free_slot_[r], free_slot_[col], it.value());
+      else tfk.emplace_back(free_slot_[r], fixed_slot[col], it.value());
+    }
+  }
+  L_fk_.resize(nf, nk);
+  L_fk_.setFromTriplets(tfk.begin(), tfk.end());
+  if (nf == 0) {
+    ok_ = true;
+    return;
+  }
+  Eigen::SparseMatrix<double> L_ff(nf, nf);
+  L_ff.setFromTriplets(tff.begin(), tff.end());
+  ldlt_.compute(L_ff);
+  // A component with no fixed node leaves L_ff singular; SimplicialLDLT may "succeed" with a
+  // zero pivot, so also check the pivots.
+  ok_ = ldlt_.info() == Eigen::Success &&
+        (ldlt_.vectorD().array().abs() > 1e-12 * std::max(1.0, ldlt_.vectorD().cwiseAbs().maxCoeff())).all();
+}
+
+ArapSolveResult ArapSolver::Solve(const Points& fixed_positions, Points* s, Rotations* R,
+                                  const ArapSolveOptions& options) const {
+  options.Validate();
+  SB_CHECK(s != nullptr);
+  const LatticeModel& model = *model_;
+  const int nl = model.NumNodes();
+  const int nk = static_cast<int>(fixed_.size());
+  if (s->cols() != nl) InvalidArgument("arap.s.cols", s->cols(), "must equal the node count " + std::to_string(nl));
+  if (fixed_positions.cols() != nk)
+    InvalidArgument("arap.fixed_positions.cols", fixed_positions.cols(),
+                    "must equal the fixed node count " + std::to_string(nk));
+  ArapSolveResult result;
+  Rotations local_R;
+  Rotations& Rs = R != nullptr ? *R : local_R;
+  for (int k = 0; k < nk; ++k) s->col(fixed_[k]) = fixed_positions.col(k);
+  if (!ok_) {
+    result.status = ArapStatus::kFactorizationFailed;
+    return result;
+  }
+  if (!s->allFinite()) {
+    result.status = ArapStatus::kNonFinite;
+    return result;
+  }
+  const int nf = static_cast<int>(free_.size());
+  if (nf == 0) {
+    ComputeRotations(model, *s, &Rs);
+    return result;
+  }
+  // Fixed part of the right-hand side, −L_fk s_k, is constant across iterations.
+  const Eigen::MatrixXd rhs_fixed = -(L_fk_ * fixed_positions.transpose());  // nf×3
+  Points b;
+  Eigen::MatrixXd rhs(nf, 3), x(nf, 3);
+  result.status = ArapStatus::kMaxIterations;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    ComputeRotations(model, *s, &Rs);
+    ArapRhs(model, Rs, &b);
+    for (int a = 0; a < nf; ++a) rhs.row(a) = b.col(free_[a]).transpose() + rhs_fixed.row(a);
+    x = ldlt_.solve(rhs);
+    // Check before writing back, so a failed iteration leaves the last finite iterate in s.
+    if (!x.allFinite()) {
+      result.status = ArapStatus::kNonFinite;
+      result.iterations = it + 1;
+      return result;
+    }
+    double change = 0.0;
+    for (int a = 0; a < nf; ++a) {
+      const Vec3 p = x.row(a).transpose();
+      change = std::max(change, (p - s->col(free_[a])).norm());
+      s->col(free_[a]) = p;
+    }
+    result.iterations = it + 1;
+    result.last_change = change;
+    if (change < options.tolerance) {
+      result.status = ArapStatus::kConverged;
+      break;
+    }
+  }
+  ComputeRotations(model, *s, &Rs);
+  return result;
+}
+
+}  // namespace sb::lattice
