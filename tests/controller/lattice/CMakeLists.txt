@@ -1,0 +1,1 @@
+softbench_add_test(test_lattice SOURCES test_lattice.cpp LIBS softbench::lattice)
