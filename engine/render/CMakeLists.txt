@@ -1,0 +1,17 @@
+# softbench::render — OSMesa depth camera, D435 noise model, point clouds, figure renders.
+# OSMesa, PCL and stb stay PRIVATE: no GL/PCL/stb type appears in a public header.
+# PCL is included by export_pcl.cpp only (a PCL TU costs seconds and ~0.5 GB to compile).
+add_library(softbench_render
+  src/gl_context.cpp
+  src/depth_renderer.cpp
+  src/primitives.cpp
+  src/back_projection.cpp
+  src/d435_noise.cpp
+  src/depth_camera.cpp
+  src/export_pcl.cpp
+  src/export_png.cpp
+)
+add_library(softbench::render ALIAS softbench_render)
+target_include_directories(softbench_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(softbench_render PUBLIC softbench::common PRIVATE softbench::osmesa softbench::pcl softbench::stb)
+softbench_target_defaults(softbench_render)
