@@ -1,0 +1,3 @@
+softbench_add_test(test_render
+  SOURCES test_depth_renderer.cpp test_d435_noise.cpp
+  LIBS softbench::render)

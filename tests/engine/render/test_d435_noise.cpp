@@ -1,0 +1,235 @@
+// D435 noise model: σ(z) against the published formula (with a negative control for the
+// squared-σ bug), dropout rate, invalidation effects, determinism, option validation.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "softbench/render/d435_noise.h"
+#include "softbench/render/primitives.h"
+#include "test_helpers.h"
+
+using namespace sb;
+using namespace sb::render;
+
+namespace {
+
+DepthImage PlaneAt(const CameraIntrinsics& K, double z) {
+  static const TriangleMesh plane = MakePlane(30, 30);
+  MeshInstance inst{&plane, Isometry3(Eigen::Translation3d(0, 0, z)), 1};
+  DepthImage img;
+  REQUIRE(test::SharedRenderer().Render(K, Isometry3::Identity(), {&inst, 1}, &img, true).status == RenderStatus::kOk);
+  return img;
+}
+
+struct Stats {
+  double rms = 0;
+  double mean = 0;
+  int n = 0;
+  int invalid = 0;
+};
+
+Stats Residual(const DepthImage& clean, const DepthImage& noisy) {
+  Stats s;
+  double sum = 0, sum2 = 0;
+  for (std::size_t k = 0; k < clean.z.size(); ++k) {
+    if (!(clean.z[k] > 0)) continue;
+    if (!(noisy.z[k] > 0)) {
+      ++s.invalid;
+      continue;
+    }
+    const double e = double(noisy.z[k]) - clean.z[k];
+    sum += e;
+    sum2 += e * e;
+    ++s.n;
+  }
+  s.mean = sum / s.n;
+  s.rms = std::sqrt(sum2 / s.n);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("axial sigma at 0.5, 1 and 2 m is within 10 % of Z^2 s/(f B) for the stream used", "[render][noise]") {
+  for (const CameraIntrinsics& K : {CameraIntrinsics::D435_424x240(), CameraIntrinsics::D435_848x480()}) {
+    const NoiseOptions opt = NoiseOptions::AxialOnly();
+    D435Noise noise(opt);
+    for (double z : {0.5, 1.0, 2.0}) {
+      const DepthImage clean = PlaneAt(K, z);
+      DepthImage noisy;
+      double sum2 = 0;
+      int n = 0;
+      for (std::uint64_t frame = 0; frame < 4; ++frame) {
+        noise.Apply(clean, K, 42, frame, &noisy);
+        const Stats s = Residual(clean, noisy);
+        sum2 += s.rms * s.rms * s.n;
+        n += s.n;
+      }
+      const double rms = std::sqrt(sum2 / n);
+      const double model = AxialSigma(opt, K.fx, z);
+      const double formula = z * z * 0.08 / (K.fx * 0.05);  // Intel: RMS = Z² · subpixel / (f · B)
+      // The bug found in widely copied D435 code: σ used as a variance somewhere, i.e. σ² or √σ.
+      const double squared_bug = formula * formula, sqrt_bug = std::sqrt(formula);
+      INFO(K.width << "x" << K.height << " z = " << z << " m: empirical " << rms * 1e3 << " mm, model " << model * 1e3
+                   << " mm over " << n << " px");
+      CHECK(model == Approx(formula).epsilon(1e-12));
+      CHECK(std::abs(rms - model) < 0.10 * model);
+      // Negative control: the test would catch the square / square-root bugs.
+      CHECK(std::abs(rms - squared_bug) > 0.10 * squared_bug);
+      CHECK(std::abs(rms - sqrt_bug) > 0.10 * sqrt_bug);
+    }
+  }
+  // Published anchor values (notes §1.8): 7.5 mm at 1 m at 424×240, 3.8 mm at 848×480.
+  CHECK(AxialSigma({}, 212.115, 1.0) == Approx(0.00754).margin(5e-5));
+  CHECK(AxialSigma({}, 424.23, 1.0) == Approx(0.00377).margin(5e-5));
+}
+
+TEST_CASE("measured-fit axial model matches its polynomial", "[render][noise]") {
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  NoiseOptions opt = NoiseOptions::AxialOnly();
+  opt.axial_model = AxialModel::kMeasuredFit;
+  opt.quantisation = 0;
+  D435Noise noise(opt);
+  for (double z : {0.5, 1.0}) {
+    const DepthImage clean = PlaneAt(K, z);
+    DepthImage noisy;
+    noise.Apply(clean, K, 3, 0, &noisy);
+    const double model = 0.000611 + 0.003587 * (z - 0.3515) * (z - 0.3515);
+    CHECK(AxialSigma(opt, K.fx, z) == Approx(model));
+    const Stats s = Residual(clean, noisy);
+    INFO("z = " << z << ": empirical " << s.rms << " model " << model);
+    CHECK(std::abs(s.rms - model) < 0.10 * model);
+  }
+}
+
+TEST_CASE("random dropout rate matches its parameter", "[render][noise]") {
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  const DepthImage clean = PlaneAt(K, 1.0);
+  for (double p : {0.005, 0.05, 0.3}) {
+    NoiseOptions opt = NoiseOptions::AxialOnly();
+    opt.axial = false;
+    opt.dropout = p;
+    DepthImage noisy;
+    ApplyD435Noise(clean, K, opt, 11, 5, &noisy);
+    const Stats s = Residual(clean, noisy);
+    const double rate = double(s.invalid) / (s.invalid + s.n);
+    const double sd = std::sqrt(p * (1 - p) / (s.invalid + s.n));
+    INFO("p = " << p << ": rate " << rate);
+    CHECK(std::abs(rate - p) < 5 * sd);
+    CHECK(s.rms == 0.0);  // nothing else touched (1 m is a multiple of the 1 mm quantum)
+  }
+}
+
+TEST_CASE("left invalid band is f B / Z pixels wide", "[render][noise]") {
+  for (const CameraIntrinsics& K : {CameraIntrinsics::D435_424x240(), CameraIntrinsics::D435_848x480()}) {
+    NoiseOptions opt = NoiseOptions::AxialOnly();
+    opt.axial = false;
+    opt.left_band = true;
+    const DepthImage clean = PlaneAt(K, 1.0);
+    DepthImage noisy;
+    ApplyD435Noise(clean, K, opt, 1, 0, &noisy);
+    const double band = K.fx * 0.05 / 1.0;  // 10.6 px at 424×240, 21.2 px at 848×480
+    for (int v = 0; v < K.height; v += 17)
+      for (int u = 0; u < K.width; ++u) {
+        if (u < std::floor(band)) REQUIRE(noisy.At(u, v) == 0.f);
+        if (u > std::ceil(band)) REQUIRE(noisy.At(u, v) > 0.f);
+      }
+  }
+}
+
+TEST_CASE("occlusion shadow left of a foreground box is about the disparity step wide", "[render][noise]") {
+  const CameraIntrinsics K = CameraIntrinsics::D435_848x480();
+  const TriangleMesh plane = MakePlane(30, 30), box = MakeBox(Vec3(0.2, 0.2, 0.02));
+  // Background at 0.8 m, box front face at 0.7 m: Δd = f B (1/0.7 − 1/0.8) = 3.79 px at 848×480.
+  MeshInstance scene[2] = {{&plane, Isometry3(Eigen::Translation3d(0, 0, 0.8)), 1},
+                           {&box, Isometry3(Eigen::Translation3d(0, 0, 0.71)), 2}};
+  DepthImage clean, noisy;
+  REQUIRE(test::SharedRenderer().Render(K, Isometry3::Identity(), scene, &clean, true).status == RenderStatus::kOk);
+  NoiseOptions opt = NoiseOptions::AxialOnly();
+  opt.axial = false;
+  opt.occlusion_shadows = true;
+  ApplyD435Noise(clean, K, opt, 1, 0, &noisy);
+  const int v = static_cast<int>(K.cy);
+  int first_box = -1;
+  for (int u = 0; u < K.width && first_box < 0; ++u)
+    if (clean.id[static_cast<std::size_t>(v) * K.width + u] == 2) first_box = u;
+  REQUIRE(first_box > 10);
+  int shadow = 0;
+  for (int u = first_box - 1; u >= 0 && noisy.At(u, v) == 0.f; --u) ++shadow;
+  const double dd = K.fx * 0.05 * (1 / 0.7 - 1 / 0.8);
+  INFO("shadow " << shadow << " px, disparity step " << dd << " px");
+  CHECK(std::abs(shadow - dd) <= 1.0);
+  // The right side of the box casts no shadow.
+  int last_box = -1;
+  for (int u = K.width - 1; u >= 0 && last_box < 0; --u)
+    if (clean.id[static_cast<std::size_t>(v) * K.width + u] == 2) last_box = u;
+  CHECK(noisy.At(last_box + 1, v) > 0.f);
+}
+
+TEST_CASE("edges: grazing and depth-edge effects invalidate some pixels, keep ids consistent", "[render][noise]") {
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  const TriangleMesh plane = MakePlane(30, 30), box = MakeBox(Vec3(0.2, 0.2, 0.1));
+  MeshInstance scene[2] = {{&plane, Isometry3(Eigen::Translation3d(0, 0, 1.0)), 1},
+                           {&box, Isometry3(Eigen::Translation3d(0.05, 0, 0.7)), 2}};
+  DepthImage clean, noisy;
+  REQUIRE(test::SharedRenderer().Render(K, Isometry3::Identity(), scene, &clean, true).status == RenderStatus::kOk);
+  ApplyD435Noise(clean, K, NoiseOptions{}, 5, 0, &noisy);
+  int valid = 0, id_mismatch = 0;
+  for (std::size_t k = 0; k < noisy.z.size(); ++k) {
+    if (noisy.z[k] > 0) {
+      ++valid;
+      id_mismatch += noisy.id[k] == 0;
+    } else {
+      id_mismatch += noisy.id[k] != 0;
+    }
+  }
+  const double fill = double(valid) / clean.CountValid();
+  INFO("fill " << fill);
+  CHECK(fill > 0.9);   // band ~4 %, shadows, edges, 0.5 % dropout
+  CHECK(fill < 0.99);
+  CHECK(id_mismatch == 0);
+}
+
+TEST_CASE("noise is deterministic per (seed, frame)", "[render][noise]") {
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  const TriangleMesh plane = MakePlane(30, 30), box = MakeBox(Vec3(0.2, 0.2, 0.1));
+  MeshInstance scene[2] = {{&plane, Isometry3(Eigen::Translation3d(0, 0, 1.0)), 1},
+                           {&box, Isometry3(Eigen::Translation3d(0.05, 0, 0.7)), 2}};
+  DepthImage clean;
+  REQUIRE(test::SharedRenderer().Render(K, Isometry3::Identity(), scene, &clean, true).status == RenderStatus::kOk);
+  DepthImage a, b, c, d;
+  D435Noise n1, n2;
+  n1.Apply(clean, K, 7, 3, &a);
+  n1.Apply(clean, K, 8, 3, &c);  // other seed (also exercises the static-field cache)
+  n2.Apply(clean, K, 7, 3, &b);  // a fresh object, same (seed, frame)
+  n1.Apply(clean, K, 7, 4, &d);  // next frame
+  CHECK(a.z == b.z);
+  CHECK(a.id == b.id);
+  CHECK(a.z != c.z);
+  CHECK(a.z != d.z);
+  DepthImage a2;
+  n1.Apply(clean, K, 7, 3, &a2);  // back to seed 7 after seed 8
+  CHECK(a2.z == a.z);
+}
+
+TEST_CASE("noise off is the identity; options are validated by name", "[render][noise]") {
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  const DepthImage clean = PlaneAt(K, 0.9);
+  DepthImage out;
+  ApplyD435Noise(clean, K, NoiseOptions::Off(), 1, 1, &out);
+  CHECK(out.z == clean.z);
+  NoiseOptions bad;
+  bad.dropout = 1.5;
+  CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("noise.dropout = 1.5"));
+  bad = {};
+  bad.baseline = 0;
+  CHECK_THROWS_WITH(D435Noise(bad), Catch::Contains("noise.baseline"));
+  bad = {};
+  bad.max_range = 0.05;
+  CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("noise.max_range"));
+  bad = {};
+  bad.grazing_end_deg = 60;
+  CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("grazing_end_deg"));
+  // Size mismatch between image and intrinsics.
+  D435Noise n;
+  CHECK_THROWS_WITH(n.Apply(clean, CameraIntrinsics::D435_848x480(), 1, 1, &out), Catch::Contains("depth.size"));
+  CHECK(NoiseOptions::ForStream(CameraIntrinsics::D435_848x480()).min_range == Approx(0.195));
+}
