@@ -7,6 +7,7 @@ add_library(softbench_render
   src/primitives.cpp
   src/back_projection.cpp
   src/d435_noise.cpp
+  src/figure_renderer.cpp
   src/depth_camera.cpp
   src/export_pcl.cpp
   src/export_png.cpp
