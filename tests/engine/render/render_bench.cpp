@@ -1,0 +1,151 @@
+// Micro-benchmark of the depth camera stages (plain C++, std::chrono, medians over N frames).
+//   render_bench [--frames N]        (default 300; ctest runs a smoke test with 5)
+// Scene as in ../shared/notes/render-pcl-solvers.md §1.5: an animated cloth (30×20 vertices) and
+// a rope tube (16 sides × 100 segments) re-uploaded every frame, plus a table and two gripper
+// boxes; camera at DefaultCameraPose(). Also reports points per frame for the cloth and a
+// volume (shoe-sole slab, octagonal foam cylinder) alone at the default pose, noise on.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "softbench/render/back_projection.h"
+#include "softbench/render/d435_noise.h"
+#include "softbench/render/depth_camera.h"
+#include "softbench/render/depth_renderer.h"
+#include "softbench/render/primitives.h"
+
+using namespace sb;
+using namespace sb::render;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// A4 sheet (0.297 × 0.21 m) as a 30×20-vertex heightfield with a travelling wave.
+void Cloth(int frame, TriangleMesh* m) {
+  const int nx = 30, ny = 20;
+  if (m->F.cols() == 0) *m = MakePlane(0.297, 0.21, nx - 1, ny - 1);
+  for (int k = 0; k < m->NumVertices(); ++k) {
+    const double x = m->V(0, k);
+    m->V(2, k) = 0.05 + 0.02 * std::sin(20 * x + 0.1 * frame);
+  }
+}
+
+// Rope: tube of radius r around a wavy polyline, `sides` × `segs`.
+void Rope(int frame, TriangleMesh* m) {
+  const int sides = 16, segs = 100;
+  const double r = 0.01;
+  m->V.resize(3, sides * (segs + 1));
+  m->F.resize(3, 2 * sides * segs);
+  for (int i = 0; i <= segs; ++i) {
+    const double s = double(i) / segs, x = -0.35 + 0.7 * s;
+    const Vec3 c(x, 0.12 + 0.03 * std::sin(8 * s + 0.05 * frame), 0.06);
+    for (int j = 0; j < sides; ++j) {
+      const double a = 2 * M_PI * j / sides;
+      m->V.col(i * sides + j) = c + r * Vec3(0, std::cos(a), std::sin(a));
+    }
+  }
+  int f = 0;
+  for (int i = 0; i < segs; ++i)
+    for (int j = 0; j < sides; ++j) {
+      const int a = i * sides + j, b = i * sides + (j + 1) % sides, c = a + sides, d = b + sides;
+      m->F.col(f++) << a, b, d;
+      m->F.col(f++) << a, d, c;
+    }
+}
+
+void Bench(const CameraIntrinsics& K, int frames) {
+  DepthRenderer renderer;
+  D435Noise noise(NoiseOptions::ForStream(K));
+  BackProjector bp;
+  TriangleMesh cloth, rope;
+  const TriangleMesh table = MakePlane(1.2, 0.8), gripper = MakeBox(Vec3(0.03, 0.03, 0.08));
+  DepthImage clean, noisy;
+  PointCloud organised, cloud;
+  std::vector<double> draw, read, nz, bp_org, bp_un, total;
+  int tris = 0, pts = 0;
+  const Isometry3 X_WC = DefaultCameraPose();
+  for (int f = -3; f < frames; ++f) {  // 3 warm-up frames (JIT, static noise field)
+    Cloth(f, &cloth);
+    Rope(f, &rope);
+    const MeshInstance scene[5] = {{&table, Isometry3(Eigen::Translation3d(0, 0, -0.01)), 1},
+                                   {&cloth, Isometry3::Identity(), 2},
+                                   {&rope, Isometry3::Identity(), 3},
+                                   {&gripper, Isometry3(Eigen::Translation3d(-0.15, 0, 0.1)), 4},
+                                   {&gripper, Isometry3(Eigen::Translation3d(0.15, 0, 0.1)), 5}};
+    const RenderResult r = renderer.Render(K, X_WC, scene, &clean, true);
+    const auto t0 = Clock::now();
+    noise.Apply(clean, K, 1, static_cast<std::uint64_t>(f + 3), &noisy);
+    const auto t1 = Clock::now();
+    bp.ToOrganised(noisy, K, X_WC, &organised);
+    const auto t2 = Clock::now();
+    bp.ToUnorganised(noisy, K, X_WC, &cloud);
+    const auto t3 = Clock::now();
+    if (f < 0) continue;
+    draw.push_back(r.draw_ms);
+    read.push_back(r.readback_ms);
+    nz.push_back(Ms(t0, t1));
+    bp_org.push_back(Ms(t1, t2));
+    bp_un.push_back(Ms(t2, t3));
+    total.push_back(r.draw_ms + r.readback_ms + Ms(t0, t3));
+    tris = r.num_triangles;
+    pts = cloud.Size();
+  }
+  std::printf("%dx%d  %5d tris  %6d pts | median ms: render %.3f  readback %.3f  noise %.3f  bp-organised %.3f  "
+              "bp-unorganised %.3f  total %.3f  (%d frames)\n",
+              K.width, K.height, tris, pts, Median(draw), Median(read), Median(nz), Median(bp_org), Median(bp_un),
+              Median(total), frames);
+}
+
+void PointsPerFrame(const CameraIntrinsics& K) {
+  DepthCameraConfig cfg;
+  cfg.K = K;
+  cfg.noise = NoiseOptions::ForStream(K);
+  cfg.keep_ids = {2};
+  DepthCamera cam(cfg);
+  const TriangleMesh table = MakePlane(1.2, 0.8);
+  TriangleMesh cloth;
+  Cloth(0, &cloth);
+  const TriangleMesh sole = MakeBox(Vec3(0.28, 0.10, 0.03));
+  const TriangleMesh foam = MakeCylinder(0.05, 0.30, 8);
+  Isometry3 X_foam = Isometry3::Identity();
+  X_foam.linear() = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()).toRotationMatrix();
+  X_foam.translation() = Vec3(0, 0, 0.05);
+  struct Named {
+    const char* name;
+    const TriangleMesh* mesh;
+    Isometry3 X;
+  } objs[3] = {{"cloth (A4 sheet)", &cloth, Isometry3::Identity()},
+               {"volume (sole 0.28x0.10x0.03)", &sole, Isometry3(Eigen::Translation3d(0, 0, 0.015))},
+               {"volume (octagonal foam cylinder r 0.05 l 0.3)", &foam, X_foam}};
+  for (const auto& o : objs) {
+    const MeshInstance scene[2] = {{&table, Isometry3::Identity(), 1}, {o.mesh, o.X, 2}};
+    const CaptureResult r = cam.Capture(DefaultCameraPose(), scene, 0);
+    std::printf("%dx%d  points per frame, %s: %d\n", K.width, K.height, o.name, r.num_points);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 300;
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
+  std::printf("renderer: %s\n", DepthRenderer().GlInfo().c_str());
+  for (const CameraIntrinsics& K : {CameraIntrinsics::D435_424x240(), CameraIntrinsics::D435_848x480()}) {
+    Bench(K, frames);
+    PointsPerFrame(K);
+  }
+  return 0;
+}
