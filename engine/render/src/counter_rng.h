@@ -3,6 +3,7 @@
 // noise is deterministic for (seed, frame, pixel) on every platform and independent of the order
 // of evaluation (std::normal_distribution is implementation-defined: never used here).
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace sb::render::detail {
@@ -32,6 +33,25 @@ inline float IrwinHall4(std::uint64_t h) {
                           static_cast<std::uint32_t>((h >> 32) & 0xffff) + static_cast<std::uint32_t>(h >> 48);
   // mean 4·65535/2, var 4·(65536² − 1)/12
   return (static_cast<float>(s) - 131070.0f) * (1.0f / 37837.23f);
+}
+
+/// Same from 32 bits (four bytes): two normals per 64-bit hash for the dense fields, where the
+/// 25-tap blur (or, without it, the 1 mm quantisation) hides the 1021-level granularity.
+inline float IrwinHall4x8(std::uint32_t h) {
+  const std::uint32_t s = (h & 0xff) + ((h >> 8) & 0xff) + ((h >> 16) & 0xff) + (h >> 24);
+  // mean 4·255/2, var 4·(256² − 1)/12
+  return (static_cast<float>(s) - 510.0f) * (1.0f / 147.7973f);
+}
+
+/// Fills out[0, n) with approximately standard normal values of stream `key` (pairs per hash).
+inline void NormalField(std::uint64_t key, float* out, std::size_t n) {
+  std::size_t k = 0;
+  for (; k + 1 < n; k += 2) {
+    const std::uint64_t h = Hash(key, k >> 1);
+    out[k] = IrwinHall4x8(static_cast<std::uint32_t>(h));
+    out[k + 1] = IrwinHall4x8(static_cast<std::uint32_t>(h >> 32));
+  }
+  if (k < n) out[k] = IrwinHall4x8(static_cast<std::uint32_t>(Hash(key, k >> 1)));
 }
 
 /// Exact standard normal pair by Box–Muller from one 64-bit hash (for the few edge pixels).

@@ -76,12 +76,12 @@ D435Noise::D435Noise(const NoiseOptions& opt) : opt_(opt) { opt_.Validate(); }
 void D435Noise::MakeField(std::uint64_t key, int w, int h, std::vector<float>* out) {
   out->resize(static_cast<std::size_t>(w) * h);
   if (!opt_.spatial_correlation) {
-    for (std::size_t k = 0; k < out->size(); ++k) (*out)[k] = detail::IrwinHall4(detail::Hash(key, k));
+    detail::NormalField(key, out->data(), out->size());
     return;
   }
   const int pw = w + 4, ph = h + 4;
   white_.resize(static_cast<std::size_t>(pw) * ph);
-  for (std::size_t k = 0; k < white_.size(); ++k) white_[k] = detail::IrwinHall4(detail::Hash(key, k));
+  detail::NormalField(key, white_.data(), white_.size());
   hpass_.resize(static_cast<std::size_t>(w) * ph);
   for (int j = 0; j < ph; ++j) {
     const float* s = white_.data() + static_cast<std::size_t>(j) * pw;
@@ -103,6 +103,7 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
     InvalidArgument("depth.size", std::to_string(clean.width) + "x" + std::to_string(clean.height),
                     "must equal camera size " + std::to_string(K.width) + "x" + std::to_string(K.height));
   const int W = clean.width, H = clean.height;
+  const std::size_t N = static_cast<std::size_t>(W) * H;
   const bool ids = clean.HasIds();
   noisy->Resize(W, H, ids);
   if (!opt_.enabled) {
@@ -111,43 +112,65 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
     return;
   }
   const NoiseOptions& o = opt_;
-  const double fB = K.fx * o.baseline;  // disparity d = fB / Z [px]
+  const float fB = static_cast<float>(K.fx * o.baseline);  // disparity d = fB / Z [px]
 
   // Dense noise fields (the expensive part): the static one is cached per seed and size.
   const double a = o.static_fraction;
   const bool axial = o.axial && (o.axial_model == AxialModel::kMeasuredFit ? (o.fit_c0 > 0 || o.fit_c2 > 0) : o.subpixel_rms > 0);
-  if (axial) {
-    if (a > 0 && (static_seed_ != seed || static_w_ != W || static_h_ != H || static_field_.empty())) {
-      MakeField(detail::StreamKey(seed, kStaticFrame, kStreamStatic), W, H, &static_field_);
-      static_seed_ = seed;
-      static_w_ = W;
-      static_h_ = H;
-    }
-    if (a < 1) MakeField(detail::StreamKey(seed, frame, kStreamFrame), W, H, &frame_field_);
+  const bool use_static = axial && a > 0, use_frame = axial && a < 1;
+  if (use_static && (static_seed_ != seed || static_w_ != W || static_h_ != H || static_field_.empty())) {
+    MakeField(detail::StreamKey(seed, kStaticFrame, kStreamStatic), W, H, &static_field_);
+    static_seed_ = seed;
+    static_w_ = W;
+    static_h_ = H;
   }
+  if (use_frame) MakeField(detail::StreamKey(seed, frame, kStreamFrame), W, H, &frame_field_);
   const float wa = static_cast<float>(std::sqrt(a)), wf = static_cast<float>(std::sqrt(1 - a));
   const std::uint64_t key_misc = detail::StreamKey(seed, frame, kStreamMisc);
   const std::uint64_t key_jit = detail::StreamKey(seed, frame, kStreamJitter);
+
+  // Inverse depth (0 = invalid): disparity, normals and the left band then need no division.
+  inv_.resize(N);
+  const float* Zc = clean.z.data();
+  for (std::size_t k = 0; k < N; ++k) inv_[k] = Zc[k] > 0.f ? 1.f / Zc[k] : 0.f;
+  const float* I = inv_.data();
+
   const bool need_normal = o.slant_gain > 0 || o.grazing_dropout;
-  const double cos_start = std::cos(o.grazing_start_deg * std::numbers::pi / 180);
+  const float slant_k = static_cast<float>(o.slant_gain), tan2_cap = static_cast<float>(kTan2Cap);
+  const double cs = std::cos(o.grazing_start_deg * std::numbers::pi / 180);
+  const float cos2_start = static_cast<float>(cs * cs);
   const double th0 = o.grazing_start_deg * std::numbers::pi / 180, th1 = o.grazing_end_deg * std::numbers::pi / 180;
   const float dropout = static_cast<float>(o.dropout), edge_drop = static_cast<float>(o.edge_dropout);
   const float thr = static_cast<float>(o.edge_threshold);
-  const double scale = 1 + o.scale_error, q = o.quantisation, inv_q = q > 0 ? 1 / q : 0;
+  const bool fit = o.axial_model == AxialModel::kMeasuredFit;
+  const float sd0 = static_cast<float>(o.subpixel_rms), c0 = static_cast<float>(o.fit_c0),
+              c2 = static_cast<float>(o.fit_c2), z0 = static_cast<float>(o.fit_z0);
+  const float scale = static_cast<float>(1 + o.scale_error), q = static_cast<float>(o.quantisation),
+              inv_q = q > 0 ? 1.f / q : 0.f;
+  const float zmin = static_cast<float>(o.min_range), zmax = static_cast<float>(o.max_range);
+  const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy), cx = static_cast<float>(K.cx),
+              cy = static_cast<float>(K.cy);
+  // Options as locals: lets the compiler keep them in registers across the stores below.
+  const bool left_band = o.left_band, shadows = o.occlusion_shadows, edges = o.edge_effects,
+             grazing = o.grazing_dropout;
+  const double jitter = o.edge_jitter_px;
   shadow_.assign(W, 0);
-
-  const float* Zc = clean.z.data();
+  const std::uint8_t* shadow = shadow_.data();
   float* Zo = noisy->z.data();
+  const std::uint16_t* id_in = ids ? clean.id.data() : nullptr;
+  std::uint16_t* id_out = ids ? noisy->id.data() : nullptr;
+
   for (int v = 0; v < H; ++v) {
-    const float* zr = Zc + static_cast<std::size_t>(v) * W;
-    if (o.occlusion_shadows) {
+    const std::size_t row = static_cast<std::size_t>(v) * W;
+    const float* zr = Zc + row;
+    const float* ir = I + row;
+    if (shadows) {
       // The right imager sees pixel u at u − d(u). Scanning right to left, u is hidden from it if
       // a surface further right lands at or left of that position (left-right order violated).
       float min_x = std::numeric_limits<float>::infinity();
       for (int u = W - 1; u >= 0; --u) {
-        const float Z = zr[u];
-        if (Z > 0) {
-          const float x = u - static_cast<float>(fB / Z);
+        if (ir[u] > 0.f) {
+          const float x = static_cast<float>(u) - fB * ir[u];
           shadow_[u] = min_x <= x;
           min_x = std::min(min_x, x);
         } else {
@@ -155,74 +178,83 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
         }
       }
     }
+    const float dv = static_cast<float>(v) - cy;
     for (int u = 0; u < W; ++u) {
-      const std::size_t k = static_cast<std::size_t>(v) * W + u;
+      const std::size_t k = row + u;
       const float Z = zr[u];
       float out = 0;
       std::size_t src = k;  // pixel whose surface is reported (moves with edge jitter)
       do {
-        if (!(Z > 0)) break;
+        if (!(Z > 0.f)) break;
+        const float iz = ir[u];
+        if (left_band && static_cast<float>(u) < fB * iz) break;
+        if (shadows && shadow[u]) break;
         const std::uint64_t hm = detail::Hash(key_misc, k);
-        if (dropout > 0 && detail::Uniform24(hm) < dropout) break;
-        if (o.left_band && u < fB / Z) break;
-        if (o.occlusion_shadows && shadow_[u]) break;
+        if (dropout > 0.f && detail::Uniform24(hm) < dropout) break;
         // 4-neighbours; outside the image counts as "same depth" (not an edge).
         const float zl = u > 0 ? zr[u - 1] : Z, zrr = u + 1 < W ? zr[u + 1] : Z;
-        const float zu = v > 0 ? zr[u - static_cast<std::size_t>(W)] : Z;
+        const float zu = v > 0 ? zr[u - static_cast<std::ptrdiff_t>(W)] : Z;
         const float zd = v + 1 < H ? zr[u + static_cast<std::size_t>(W)] : Z;
-        const bool edge = o.edge_effects && (!(zl > 0) || !(zrr > 0) || !(zu > 0) || !(zd > 0) ||
-                                             std::abs(zl - Z) > thr || std::abs(zrr - Z) > thr ||
-                                             std::abs(zu - Z) > thr || std::abs(zd - Z) > thr);
-        double Zs = Z;
+        const bool edge = edges && !(zl > 0.f && zrr > 0.f && zu > 0.f && zd > 0.f &&
+                                              std::abs(zl - Z) <= thr && std::abs(zrr - Z) <= thr &&
+                                              std::abs(zu - Z) <= thr && std::abs(zd - Z) <= thr);
+        float Zs = Z, izs = iz;
         if (edge) {
           if (static_cast<float>((hm >> 16) & 0xffffff) * (1.0f / 16777216.0f) < edge_drop) break;
-          if (o.edge_jitter_px > 0) {
+          if (jitter > 0) {
             double n1, n2;
             detail::BoxMuller(detail::Hash(key_jit, k), &n1, &n2);
-            const int us = std::clamp(u + static_cast<int>(std::lround(n1 * o.edge_jitter_px)), 0, W - 1);
-            const int vs = std::clamp(v + static_cast<int>(std::lround(n2 * o.edge_jitter_px)), 0, H - 1);
+            const int us = std::clamp(u + static_cast<int>(std::lround(n1 * jitter)), 0, W - 1);
+            const int vs = std::clamp(v + static_cast<int>(std::lround(n2 * jitter)), 0, H - 1);
             src = static_cast<std::size_t>(vs) * W + us;
             Zs = Zc[src];
-            if (!(Zs > 0)) break;
+            izs = I[src];
+            if (!(Zs > 0.f)) break;
           }
         }
-        double sd = 0;  // σ of the disparity [px]
-        if (axial)
-          sd = o.axial_model == AxialModel::kMeasuredFit
-                   ? (o.fit_c0 + o.fit_c2 * (Zs - o.fit_z0) * (Zs - o.fit_z0)) * fB / (Zs * Zs)
-                   : o.subpixel_rms;
+        float sd = 0;  // σ of the disparity [px]
+        if (axial) sd = fit ? (c0 + c2 * (Zs - z0) * (Zs - z0)) * fB * izs * izs : sd0;
         if (need_normal && !edge) {
           // For a plane n·p = h, 1/Z is affine in (u, v): ∂(1/Z)/∂u = n_x/(f_x h), ∂(1/Z)/∂v = n_y/(f_y h),
           // so the normal (up to scale) is (f_x g_u, f_y g_v, 1/Z − (u−c_x) g_u − (v−c_y) g_v).
-          const double iz = 1.0 / Z;
-          const int nu = (u > 0) + (u + 1 < W), nv = (v > 0) + (v + 1 < H);
-          const double gu = nu ? (1.0 / zrr - 1.0 / zl) / nu : 0, gv = nv ? (1.0 / zd - 1.0 / zu) / nv : 0;
-          const double nx = K.fx * gu, ny = K.fy * gv, nz = iz - (u - K.cx) * gu - (v - K.cy) * gv;
-          const double t2 = nx * nx + ny * ny;
-          if (o.slant_gain > 0) sd *= 1 + o.slant_gain * (nz * nz * kTan2Cap > t2 ? t2 / (nz * nz) : kTan2Cap);
-          if (o.grazing_dropout) {
-            const double ru = (u - K.cx) / K.fx, rv = (v - K.cy) / K.fy;
-            const double c = iz / std::sqrt((t2 + nz * nz) * (ru * ru + rv * rv + 1));  // |cos| normal vs ray
-            if (c < cos_start) {
-              const double p = (std::acos(std::min(1.0, std::abs(c))) - th0) / (th1 - th0);
+          // Non-edge pixels have 4 valid neighbours (or the image border, which repeats Z).
+          const float il = u > 0 ? ir[u - 1] : iz, irr = u + 1 < W ? ir[u + 1] : iz;
+          const float iu = v > 0 ? ir[u - static_cast<std::ptrdiff_t>(W)] : iz;
+          const float id = v + 1 < H ? ir[u + static_cast<std::size_t>(W)] : iz;
+          const float hu = (u > 0 && u + 1 < W) ? 0.5f : 1.f, hv = (v > 0 && v + 1 < H) ? 0.5f : 1.f;
+          const float gu = (irr - il) * hu, gv = (id - iu) * hv;
+          const float du = static_cast<float>(u) - cx;
+          const float nx = fx * gu, ny = fy * gv, nz = iz - du * gu - dv * gv;
+          const float t2 = nx * nx + ny * ny, nz2 = nz * nz;
+          if (slant_k > 0.f) sd *= 1.f + slant_k * (nz2 * tan2_cap > t2 ? t2 / nz2 : tan2_cap);
+          if (grazing) {
+            const float ru = du / fx, rv = dv / fy;
+            // cos² of the angle between normal and ray: (n·r)² / (|n|² |r|²), with n·r = 1/Z.
+            const float den = (t2 + nz2) * (ru * ru + rv * rv + 1.f);
+            if (iz * iz < cos2_start * den) {
+              const double c = std::sqrt(double(iz) * iz / den);
+              const double p = (std::acos(std::min(1.0, c)) - th0) / (th1 - th0);
               if (static_cast<double>(hm & 0xffff) * (1.0 / 65536.0) < p) break;
             }
           }
         }
-        double Zm = Zs;
+        float Zm = Zs;
         if (axial) {
-          const float n = (a > 0 ? wa * static_field_[k] : 0.f) + (a < 1 ? wf * frame_field_[k] : 0.f);
-          const double dm = fB / Zs + sd * n;
-          if (!(dm > 0)) break;  // matched beyond infinity: no return
+          const float n = (use_static ? wa * static_field_[k] : 0.f) + (use_frame ? wf * frame_field_[k] : 0.f);
+          const float dm = fB * izs + sd * n;
+          if (!(dm > 0.f)) break;  // matched beyond infinity: no return
           Zm = fB / dm;
         }
         Zm *= scale;
-        if (q > 0) Zm = std::round(Zm * inv_q) * q;
-        if (Zm < o.min_range || Zm > o.max_range) break;
-        out = static_cast<float>(Zm);
+        if (Zm > zmax) break;  // also keeps Zm / q far below 2^31 for the rounding below
+        // Round to the Z16 step. Zm > 0 and Zm/q < 2^31, so truncation is floor (and, unlike
+        // std::floor on baseline x86-64 without SSE4.1, it is not a libm call).
+        if (q > 0.f) Zm = static_cast<float>(static_cast<std::int32_t>(Zm * inv_q + 0.5f)) * q;
+        if (!(Zm >= zmin && Zm <= zmax)) break;
+        out = Zm;
       } while (false);
       Zo[k] = out;
-      if (ids) noisy->id[k] = out > 0 ? clean.id[src] : 0;
+      if (id_out) id_out[k] = out > 0.f ? id_in[src] : 0;
     }
   }
 }

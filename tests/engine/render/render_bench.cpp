@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,14 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+// Thread CPU time [ms]: on a shared 2-core box wall time includes preemption by other jobs;
+// every stage here runs in the calling thread (LP_NUM_THREADS=0), so CPU time is the fair cost.
+double CpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -74,6 +83,7 @@ void Bench(const CameraIntrinsics& K, int frames) {
   DepthImage clean, noisy;
   PointCloud organised, cloud;
   std::vector<double> draw, read, nz, bp_org, bp_un, total;
+  std::vector<double> c_render, c_noise, c_bp, c_total;  // thread CPU time
   int tris = 0, pts = 0;
   const Isometry3 X_WC = DefaultCameraPose();
   for (int f = -3; f < frames; ++f) {  // 3 warm-up frames (JIT, static noise field)
@@ -84,14 +94,18 @@ void Bench(const CameraIntrinsics& K, int frames) {
                                    {&rope, Isometry3::Identity(), 3},
                                    {&gripper, Isometry3(Eigen::Translation3d(-0.15, 0, 0.1)), 4},
                                    {&gripper, Isometry3(Eigen::Translation3d(0.15, 0, 0.1)), 5}};
+    const double c0 = CpuMs();
     const RenderResult r = renderer.Render(K, X_WC, scene, &clean, true);
+    const double c1 = CpuMs();
     const auto t0 = Clock::now();
     noise.Apply(clean, K, 1, static_cast<std::uint64_t>(f + 3), &noisy);
     const auto t1 = Clock::now();
+    const double c2 = CpuMs();
     bp.ToOrganised(noisy, K, X_WC, &organised);
     const auto t2 = Clock::now();
     bp.ToUnorganised(noisy, K, X_WC, &cloud);
     const auto t3 = Clock::now();
+    const double c3 = CpuMs();
     if (f < 0) continue;
     draw.push_back(r.draw_ms);
     read.push_back(r.readback_ms);
@@ -99,6 +113,10 @@ void Bench(const CameraIntrinsics& K, int frames) {
     bp_org.push_back(Ms(t1, t2));
     bp_un.push_back(Ms(t2, t3));
     total.push_back(r.draw_ms + r.readback_ms + Ms(t0, t3));
+    c_render.push_back(c1 - c0);
+    c_noise.push_back(c2 - c1);
+    c_bp.push_back(c3 - c2);
+    c_total.push_back(c3 - c0);
     tris = r.num_triangles;
     pts = cloud.Size();
   }
@@ -106,6 +124,8 @@ void Bench(const CameraIntrinsics& K, int frames) {
               "bp-unorganised %.3f  total %.3f  (%d frames)\n",
               K.width, K.height, tris, pts, Median(draw), Median(read), Median(nz), Median(bp_org), Median(bp_un),
               Median(total), frames);
+  std::printf("%dx%d  thread-CPU median ms: render+readback %.3f  noise %.3f  bp (both) %.3f  total %.3f\n", K.width,
+              K.height, Median(c_render), Median(c_noise), Median(c_bp), Median(c_total));
 }
 
 void PointsPerFrame(const CameraIntrinsics& K) {

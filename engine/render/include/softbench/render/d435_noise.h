@@ -95,7 +95,7 @@ class D435Noise {
   // Cached static field (depends on seed and size only) and per-frame scratch.
   std::uint64_t static_seed_ = 0;
   int static_w_ = -1, static_h_ = -1;
-  std::vector<float> static_field_, frame_field_, white_, hpass_;
+  std::vector<float> static_field_, frame_field_, white_, hpass_, inv_;  // inv_: 1/Z, 0 = invalid
   std::vector<std::uint8_t> shadow_;  // one row of occlusion-shadow flags
   void MakeField(std::uint64_t key, int w, int h, std::vector<float>* out);
 };
