@@ -161,6 +161,10 @@ ArapSolveResult ArapSolver::Solve(const Points& fixed_positions, Points* s, Rota
   ArapSolveResult result;
   Rotations local_R;
   Rotations& Rs = R != nullptr ? *R : local_R;
+  if (!fixed_positions.allFinite()) {  // leave s untouched: never write NaN into the caller's state
+    result.status = ArapStatus::kNonFinite;
+    return result;
+  }
   for (int k = 0; k < nk; ++k) s->col(fixed_[k]) = fixed_positions.col(k);
   if (!ok_) {
     result.status = ArapStatus::kFactorizationFailed;

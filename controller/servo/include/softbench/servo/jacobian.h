@@ -1,0 +1,126 @@
+#pragma once
+/// Deformation Jacobians (paper §V-A) behind one interface, selectable by name.
+///   J_sg = ∂(servoed node positions)/∂(gripped node positions) at quasi-static equilibrium
+///          (3 n_s × 3 n_g, index conventions in partition.h), dimensionless;
+///   J_sp = J_sg · G (3 n_s × 6 m; translation columns [m/m], rotation columns [m/rad]).
+/// Variants (MakeJacobian names):
+///   "paper"                eq. (9)–(24) literally (A_i on absolute coordinates, three identical
+///                          rows of Q, Schur complement of eq. 24). Not translation invariant.
+///   "exact"                implicit-function Jacobian with the exact derivative of the polar
+///                          rotations (arap_hessian.h); symmetric H; sparse LDLT of H_rr,
+///                          r = servoed ∪ free, symbolic analysis reused between calls.
+///   "numeric"              central differences through the nonlinear ArapSolver (ARAP-SS).
+///   "laplacian"            rotations frozen: H = L ⊗ I.
+///   "diminishing-rigidity" Berenson et al. 2013 heuristic (J_sp is the primary output there).
+///   anything registered with RegisterJacobian (the bench registers "sim").
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "softbench/common/geometry.h"
+#include "softbench/lattice/arap.h"
+#include "softbench/servo/partition.h"
+
+namespace sb::servo {
+
+/// kNotConverged: "numeric" only — an ARAP solve hit its iteration cap (matrix still filled).
+enum class JacobianStatus { kOk, kSingular, kNonFinite, kNotConverged };
+const char* ToString(JacobianStatus s);
+
+/// Per-frame input. s: current lattice s^c (3×nl) [m]; R: optimal rotations at s (the
+/// tracker's R^o_i; nullptr = computed here); X_WG: gripper poses (only origins are used by
+/// the ARAP variants; the sim provider may use the full pose).
+struct JacobianInput {
+  const Points* s = nullptr;
+  const lattice::Rotations* R = nullptr;
+  std::vector<Isometry3> X_WG;
+};
+
+struct JacobianResult {
+  JacobianStatus status = JacobianStatus::kOk;
+  Eigen::MatrixXd J_sg;     ///< 3 n_s × 3 n_g (empty when the variant cannot provide it).
+  Eigen::MatrixXd J_sp;     ///< 3 n_s × 6 m.
+  double cost_ms = 0.0;     ///< wall time of Compute() [ms].
+  double sigma_min = 0.0;   ///< smallest singular value of J_sp.
+  double sigma_max = 0.0;   ///< largest singular value of J_sp.
+  std::string Report() const;  ///< one line, e.g. "exact: ok, 0.42 ms, sigma 3.1e-02..1.8e+00"
+};
+
+/// The interface. Instances hold per-partition precomputation (factorisation patterns,
+/// solvers) and are therefore not thread-safe; one instance per controller.
+class JacobianProvider {
+ public:
+  virtual ~JacobianProvider() = default;
+  virtual std::string Name() const = 0;
+  /// Never throws for numerical trouble (status instead); throws std::invalid_argument for
+  /// inputs of the wrong shape (s columns != nl, X_WG size != grippers).
+  virtual JacobianResult Compute(const JacobianInput& in) = 0;
+};
+
+struct ExactJacobianOptions {
+  /// Also form J_sg (3 n_g right-hand sides). false: solve only the 6 m right-hand sides
+  /// H_rg·G for J_sp (J_sg left empty) — the fast path for the control loop.
+  bool compute_jsg = true;
+  void Validate(const std::string& prefix = "jacobian.exact") const;
+};
+
+struct NumericJacobianOptions {
+  /// Central-difference step [m] (for gripper rotations [rad] times the lattice scale, see
+  /// below). Truncation error ~ h²/ℓ² (ℓ ≈ edge length) vs solver error tol/h: with
+  /// tol = 1e-13 m, h = 1e-5 m gives both < 1e-7 relative on lattices with ℓ ≳ 1 cm.
+  double step = 1e-5;
+  /// Per-gripper rotations are perturbed by step / ℓ_g rad, ℓ_g = max distance of the
+  /// gripper's nodes from its origin (so node displacements are also ~ step).
+  lattice::ArapSolveOptions solve{20000, 1e-13};
+  /// true: J_sg by perturbing each gripped node DOF (3 n_g pairs of solves) and J_sp = J_sg·G;
+  /// false: only J_sp, by perturbing each gripper twist DOF on SE(3) (6 m pairs of solves).
+  bool per_node = true;
+  void Validate(const std::string& prefix = "jacobian.numeric") const;
+};
+
+struct DiminishingRigidityOptions {
+  double k_translation = 10.0;  ///< translational deformability k_t [1/m].
+  double k_rotation = 10.0;     ///< rotational deformability k_r [1/m].
+  void Validate(const std::string& prefix = "jacobian.diminishing_rigidity") const;
+};
+
+struct JacobianOptions {
+  ExactJacobianOptions exact;
+  NumericJacobianOptions numeric;
+  DiminishingRigidityOptions diminishing_rigidity;
+};
+
+std::unique_ptr<JacobianProvider> MakePaperJacobian(const lattice::LatticeModel& model, const NodePartition& p);
+std::unique_ptr<JacobianProvider> MakeExactJacobian(const lattice::LatticeModel& model, const NodePartition& p,
+                                                    const ExactJacobianOptions& o = {});
+std::unique_ptr<JacobianProvider> MakeNumericJacobian(const lattice::LatticeModel& model, const NodePartition& p,
+                                                      const NumericJacobianOptions& o = {});
+std::unique_ptr<JacobianProvider> MakeLaplacianJacobian(const lattice::LatticeModel& model, const NodePartition& p);
+std::unique_ptr<JacobianProvider> MakeDiminishingRigidityJacobian(const lattice::LatticeModel& model,
+                                                                  const NodePartition& p,
+                                                                  const DiminishingRigidityOptions& o = {});
+
+/// Factory by name. The model must outlive the provider.
+using JacobianFactory = std::function<std::unique_ptr<JacobianProvider>(
+    const lattice::LatticeModel&, const NodePartition&, const JacobianOptions&)>;
+/// Registers (or replaces) a variant, e.g. the bench's "sim". Not thread-safe.
+void RegisterJacobian(const std::string& name, JacobianFactory factory);
+/// Throws std::invalid_argument "servo.jacobian = <name>: must be one of ..." for unknown names.
+std::unique_ptr<JacobianProvider> MakeJacobian(const std::string& name, const lattice::LatticeModel& model,
+                                               const NodePartition& p, const JacobianOptions& o = {});
+std::vector<std::string> JacobianNames();
+
+// ---- helpers shared by the variants (and useful to providers outside this module) ----
+
+/// Fills sigma_min/max of J_sp and sets kNonFinite / kSingular (sigma_min <= 1e-10·sigma_max
+/// or sigma_max == 0) on an kOk result.
+void FinishJacobian(JacobianResult* r);
+/// Gripper origins from poses, with the size checked against the partition.
+std::vector<Vec3> GripperOrigins(const JacobianInput& in, const NodePartition& p);
+/// Checks shapes of `in`; returns s (and fills R with the given or computed rotations).
+const Points& CheckInput(const JacobianInput& in, const lattice::LatticeModel& model, const NodePartition& p,
+                         lattice::Rotations* R);
+
+}  // namespace sb::servo

@@ -1,0 +1,134 @@
+// Registry, shared helpers and option validation for the Jacobian variants.
+#include "softbench/servo/jacobian.h"
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "softbench/common/check.h"
+
+namespace sb::servo {
+
+const char* ToString(JacobianStatus s) {
+  switch (s) {
+    case JacobianStatus::kOk: return "ok";
+    case JacobianStatus::kSingular: return "singular";
+    case JacobianStatus::kNonFinite: return "non_finite";
+    case JacobianStatus::kNotConverged: return "not_converged";
+  }
+  return "unknown";
+}
+
+std::string JacobianResult::Report() const {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "%s, %.3f ms, %lldx%lld, sigma %.2e..%.2e", ToString(status), cost_ms,
+                static_cast<long long>(J_sp.rows()), static_cast<long long>(J_sp.cols()), sigma_min, sigma_max);
+  return buf;
+}
+
+void ExactJacobianOptions::Validate(const std::string&) const {}
+
+void NumericJacobianOptions::Validate(const std::string& prefix) const {
+  if (!(step > 0.0) || !std::isfinite(step)) InvalidArgument(prefix + ".step", step, "must be finite and > 0");
+  solve.Validate(prefix + ".solve");
+}
+
+void DiminishingRigidityOptions::Validate(const std::string& prefix) const {
+  if (!(k_translation >= 0.0) || !std::isfinite(k_translation))
+    InvalidArgument(prefix + ".k_translation", k_translation, "must be finite and >= 0");
+  if (!(k_rotation >= 0.0) || !std::isfinite(k_rotation))
+    InvalidArgument(prefix + ".k_rotation", k_rotation, "must be finite and >= 0");
+}
+
+void FinishJacobian(JacobianResult* r) {
+  if (!r->J_sp.allFinite() || (r->J_sg.size() > 0 && !r->J_sg.allFinite())) {
+    r->status = JacobianStatus::kNonFinite;
+    r->sigma_min = r->sigma_max = 0.0;
+    // Never hand NaN downstream: a non-finite Jacobian becomes zero (the status says why).
+    r->J_sp.setZero();
+    r->J_sg.setZero();
+    return;
+  }
+  if (r->J_sp.size() == 0) return;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(r->J_sp);
+  const auto& sv = svd.singularValues();
+  r->sigma_max = sv.size() ? sv(0) : 0.0;
+  // A wide J_sp (fewer servoed coordinates than gripper DOFs) has rank <= rows: report the
+  // smallest of the min(rows, cols) singular values.
+  r->sigma_min = sv.size() ? sv(sv.size() - 1) : 0.0;
+  if (r->status == JacobianStatus::kOk && (r->sigma_max == 0.0 || r->sigma_min <= 1e-10 * r->sigma_max))
+    r->status = JacobianStatus::kSingular;
+}
+
+std::vector<Vec3> GripperOrigins(const JacobianInput& in, const NodePartition& p) {
+  if (static_cast<int>(in.X_WG.size()) != p.NumGrippers())
+    InvalidArgument("servo.jacobian.X_WG.size", in.X_WG.size(),
+                    "must equal the gripper count " + std::to_string(p.NumGrippers()));
+  std::vector<Vec3> o;
+  for (const auto& X : in.X_WG) o.push_back(X.translation());
+  return o;
+}
+
+const Points& CheckInput(const JacobianInput& in, const lattice::LatticeModel& model, const NodePartition& p,
+                         lattice::Rotations* R) {
+  if (in.s == nullptr) InvalidArgument("servo.jacobian.s", "null", "must point to the current lattice");
+  if (in.s->cols() != model.NumNodes())
+    InvalidArgument("servo.jacobian.s.cols", in.s->cols(), "must equal the node count " + std::to_string(model.NumNodes()));
+  if (static_cast<int>(in.X_WG.size()) != p.NumGrippers())
+    InvalidArgument("servo.jacobian.X_WG.size", in.X_WG.size(),
+                    "must equal the gripper count " + std::to_string(p.NumGrippers()));
+  if (R != nullptr) {
+    if (in.R != nullptr) {
+      if (static_cast<int>(in.R->size()) != model.NumNodes())
+        InvalidArgument("servo.jacobian.R.size", in.R->size(), "must equal the node count");
+      *R = *in.R;
+    } else if (in.s->allFinite()) {
+      lattice::ComputeRotations(model, *in.s, R);
+    }
+  }
+  return *in.s;
+}
+
+namespace {
+
+std::map<std::string, JacobianFactory>& Registry() {
+  static std::map<std::string, JacobianFactory> reg = {
+      {"paper", [](const lattice::LatticeModel& m, const NodePartition& p,
+                   const JacobianOptions&) { return MakePaperJacobian(m, p); }},
+      {"exact", [](const lattice::LatticeModel& m, const NodePartition& p,
+                   const JacobianOptions& o) { return MakeExactJacobian(m, p, o.exact); }},
+      {"numeric", [](const lattice::LatticeModel& m, const NodePartition& p,
+                     const JacobianOptions& o) { return MakeNumericJacobian(m, p, o.numeric); }},
+      {"laplacian", [](const lattice::LatticeModel& m, const NodePartition& p,
+                       const JacobianOptions&) { return MakeLaplacianJacobian(m, p); }},
+      {"diminishing-rigidity",
+       [](const lattice::LatticeModel& m, const NodePartition& p, const JacobianOptions& o) {
+         return MakeDiminishingRigidityJacobian(m, p, o.diminishing_rigidity);
+       }},
+  };
+  return reg;
+}
+
+}  // namespace
+
+void RegisterJacobian(const std::string& name, JacobianFactory factory) { Registry()[name] = std::move(factory); }
+
+std::vector<std::string> JacobianNames() {
+  std::vector<std::string> names;
+  for (const auto& [n, f] : Registry()) names.push_back(n);
+  return names;
+}
+
+std::unique_ptr<JacobianProvider> MakeJacobian(const std::string& name, const lattice::LatticeModel& model,
+                                               const NodePartition& p, const JacobianOptions& o) {
+  const auto it = Registry().find(name);
+  if (it == Registry().end()) {
+    std::string all;
+    for (const auto& n : JacobianNames()) all += (all.empty() ? "" : ", ") + n;
+    InvalidArgument("servo.jacobian", name, "must be one of " + all);
+  }
+  return it->second(model, p, o);
+}
+
+}  // namespace sb::servo
