@@ -13,13 +13,16 @@ namespace sb::render::detail {
 namespace {
 
 // Owns one context for one thread; destroyed at thread exit.
+// `alive` is a separate, trivially destructible thread_local, so renderers with static storage
+// duration (destroyed after the thread-locals of the main thread) can still ask safely.
+thread_local OSMesaContext alive = nullptr;
 struct ThreadContext {
   OSMesaContext ctx = nullptr;
-  std::vector<unsigned char> buf = std::vector<unsigned char>(4 * 4);  // 2×2 default framebuffer: we use FBOs
+  unsigned char buf[2 * 2 * 4] = {};  // 2×2 default framebuffer: all rendering goes to FBOs
   std::thread::id owner;
   ~ThreadContext() {
+    alive = nullptr;
     if (ctx) OSMesaDestroyContext(ctx);
-    ctx = nullptr;
   }
 };
 thread_local ThreadContext tls;
@@ -38,7 +41,7 @@ void TuneMallocOnce() {
 
 void EnsureContext() {
   if (tls.ctx) {
-    if (OSMesaGetCurrentContext() != tls.ctx) OSMesaMakeCurrent(tls.ctx, tls.buf.data(), GL_UNSIGNED_BYTE, 2, 2);
+    if (OSMesaGetCurrentContext() != tls.ctx) OSMesaMakeCurrent(tls.ctx, tls.buf, GL_UNSIGNED_BYTE, 2, 2);
     return;
   }
   TuneMallocOnce();
@@ -49,16 +52,16 @@ void EnsureContext() {
                          OSMESA_CONTEXT_MINOR_VERSION, 3,            0};
   OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!ctx) throw std::runtime_error("OSMesaCreateContextAttribs(core 3.3) failed: is libosmesa6 (llvmpipe) installed?");
-  if (!OSMesaMakeCurrent(ctx, tls.buf.data(), GL_UNSIGNED_BYTE, 2, 2)) {
+  if (!OSMesaMakeCurrent(ctx, tls.buf, GL_UNSIGNED_BYTE, 2, 2)) {
     OSMesaDestroyContext(ctx);
     throw std::runtime_error("OSMesaMakeCurrent failed");
   }
   tls.ctx = ctx;
   tls.owner = std::this_thread::get_id();
+  alive = ctx;
 }
 
-std::thread::id ContextThread() { return tls.owner; }
-bool ContextAlive() { return tls.ctx != nullptr && tls.owner == std::this_thread::get_id(); }
+bool ContextAlive() { return alive != nullptr; }
 
 static GLuint Compile(GLenum type, const char* src) {
   GLuint s = glCreateShader(type);

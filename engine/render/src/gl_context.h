@@ -16,8 +16,6 @@ namespace sb::render::detail {
 /// Makes sure this thread has a current OSMesa core-3.3 context (created on first use, kept for
 /// the thread's lifetime). Throws std::runtime_error if it cannot be created.
 void EnsureContext();
-/// The thread whose context the caller's GL objects belong to (renderers SB_CHECK it).
-std::thread::id ContextThread();
 /// True if this thread's context still exists (false after thread-local destruction, e.g. for a
 /// renderer with static storage duration destroyed after main): then GL objects are not deleted.
 bool ContextAlive();

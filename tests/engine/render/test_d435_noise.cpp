@@ -233,3 +233,46 @@ TEST_CASE("noise off is the identity; options are validated by name", "[render][
   CHECK_THROWS_WITH(n.Apply(clean, CameraIntrinsics::D435_848x480(), 1, 1, &out), Catch::Contains("depth.size"));
   CHECK(NoiseOptions::ForStream(CameraIntrinsics::D435_848x480()).min_range == Approx(0.195));
 }
+
+TEST_CASE("slanted planes: noise grows and fill drops towards grazing angles", "[render][noise]") {
+  // Notes §1.8 (424×240, 1 m): fill 99.6 / 99.6 / 75.4 / 58.2 % and RMS 8.5 / 15.5 / 25 / 37 mm
+  // at 30 / 60 / 70 / 80°. The ordering is the robust property; the numbers are to calibrate.
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  const TriangleMesh plane = MakePlane(30, 30);
+  NoiseOptions opt = NoiseOptions::AxialOnly();
+  opt.slant_gain = NoiseOptions{}.slant_gain;
+  opt.grazing_dropout = true;
+  double last_rms = 0, last_fill = 1.01;
+  for (double deg : {0.0, 30.0, 60.0, 75.0}) {
+    Isometry3 X = Isometry3::Identity();
+    X.linear() = Eigen::AngleAxisd(deg * M_PI / 180, Vec3::UnitY()).toRotationMatrix();
+    X.translation() = Vec3(0, 0, 1.0);
+    MeshInstance inst{&plane, X, 1};
+    DepthImage clean, noisy;
+    REQUIRE(test::SharedRenderer().Render(K, Isometry3::Identity(), {&inst, 1}, &clean).status == RenderStatus::kOk);
+    ApplyD435Noise(clean, K, opt, 2, 0, &noisy);
+    // Compare in the central region only (away from the far, strongly scaled side).
+    double s2 = 0;
+    int n = 0, valid = 0, total = 0;
+    for (int v = 60; v < 180; ++v)
+      for (int u = 150; u < 274; ++u) {
+        const float z = clean.At(u, v), zn = noisy.At(u, v);
+        if (!(z > 0)) continue;
+        ++total;
+        if (!(zn > 0)) continue;
+        ++valid;
+        const double e = (zn - z) / (z * z);  // normalise out σ ∝ Z²
+        s2 += e * e;
+        ++n;
+      }
+    const double rms = std::sqrt(s2 / n), fill = double(valid) / total;
+    INFO(deg << " deg: normalised rms " << rms << ", fill " << fill);
+    CHECK(rms >= last_rms);
+    CHECK(fill <= last_fill);
+    if (deg <= 30) CHECK(fill > 0.99);
+    if (deg == 60) CHECK(fill > 0.8);  // grazing is measured against the ray: off-axis pixels pass 65°
+    last_rms = rms;
+    last_fill = fill;
+  }
+  CHECK(last_fill < 0.9);  // 75°: grazing dropout is active
+}
