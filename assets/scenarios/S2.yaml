@@ -1,0 +1,26 @@
+name: S2
+description: "Thick A4 paper: curved down -> curved up against gravity, no plan (fails, as in the paper)"
+seed: 42
+object: {kind: paper, size: [0.297, 0.21, 0.002], position: [0, 0, 0.25], surface_facing: up}
+lattice: {nodes: [8, 8, 3]}
+grippers:
+  - {name: left,  grasp: [-0.14, 0, 0], radius: 0.02}
+  - {name: right, grasp: [0.14, 0, 0],  radius: 0.02}
+# Desired: curved up.
+desired_path:
+  from: rest
+  segments:
+    - duration: 3.0
+      grippers:
+        - {translate: [0.05, 0, 0], rotate: [0, -0.6, 0]}
+        - {translate: [-0.05, 0, 0], rotate: [0, 0.6, 0]}
+# Initial: curved down.
+initial_path:
+  segments:
+    - duration: 4.0
+      grippers:
+        - {rotate: [0, 1.2, 0]}
+        - {rotate: [0, -1.2, 0]}
+servo: {action_mask: full, gain: 0.4}
+camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
+stop: {duration: 25, threshold: 0.005}

@@ -1,0 +1,30 @@
+name: T1.2
+description: "Rope on a table, in-plane, partial servoing of the middle 3 of 5 sections"
+seed: 12
+object: {kind: rope, surface_facing: up}
+lattice: {nodes: [15, 3, 3]}
+table: {enabled: true, height: 0.0, friction: 0.3}
+grippers:
+  - {name: left,  grasp: [-0.33, 0, 0], radius: 0.025}
+  - {name: right, grasp: [0.33, 0, 0],  radius: 0.025}
+desired_path:
+  from: rest
+  segments:
+    - duration: 1.0
+      grippers: [{translate: [0, 0, 0.02]}, {translate: [0, 0, 0.02]}]
+    - duration: 3.0
+      grippers:
+        - {translate: [0.06, 0.08, 0], rotate: [0, 0, 0.5]}
+        - {translate: [-0.06, 0.08, 0], rotate: [0, 0, -0.5]}
+initial_path:
+  segments:
+    - duration: 3.0
+      grippers:
+        - {translate: [0.0, -0.10, 0], rotate: [0, 0, -0.8]}
+        - {translate: [0.03, -0.06, 0], rotate: [0, 0, 0.6]}
+servo:
+  region: {kind: sections, axis: 0, of: 5, sections: [2, 3, 4]}
+  action_mask: planar
+  gain: 0.25
+camera: {eye: [0, -0.25, 0.9], target: [0, 0.02, 0.0], up: [0, 1, 0]}
+stop: {duration: 25, threshold: 0.005}

@@ -1,0 +1,27 @@
+name: paper
+description: "Every task at full length, 3 seeds"
+seeds: [1, 2, 3]
+set: []
+# Gate: the status must be converged and the final true shape RMSE <= 5 mm or reduced by >= 90 %.
+gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9}
+timeout: 1800
+episodes:
+  - {scenario: T1.1.yaml}
+  - {scenario: T1.2.yaml}
+  - {scenario: T1.3.yaml}
+  - {scenario: T2.1.yaml}
+  - {scenario: T2.2.yaml}
+  - {scenario: T2.3.yaml}
+  - {scenario: T2.4.yaml}
+  - {scenario: T2.5.yaml}
+  - {scenario: T2.6.yaml}
+  - {scenario: T3.1.yaml}
+  - {scenario: T3.2.yaml}
+  - {scenario: T3.3.yaml}
+  - {scenario: T3.4.yaml}
+  - {scenario: S1.yaml}
+  - {scenario: S2.yaml, gates: {status: [stalled, diverged], max_final_shape_rmse: 0, min_reduction: 0}}  # must fail, as in the paper
+  - {scenario: S3.yaml}
+  - {scenario: C1.yaml, name: C1-arapss}
+  - {scenario: C1.yaml, name: C1-lattice, set: ["servo.jacobian=exact", "servo.region.kind=full"]}
+  - {scenario: CL1.yaml}

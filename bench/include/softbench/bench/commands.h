@@ -1,0 +1,26 @@
+#pragma once
+/// The CLI's subcommands as library functions (main.cpp only parses arguments).
+/// Each returns the process exit code; bad input throws std::invalid_argument (main prints it, exit 2).
+#include <string>
+#include <vector>
+
+namespace sb::bench {
+
+struct RunCommandOptions {
+  std::string scenario;            ///< path or shipped name
+  std::string out_dir;             ///< "" = results/<scenario name>
+  long long seed = -1;             ///< < 0: the scenario's seed
+  std::vector<std::string> set;    ///< "key.path=value"
+  bool plots = true;
+  bool verbose = false;
+};
+/// 0 when the episode converged, 3 for any other status (the results are written either way).
+int RunCommand(const RunCommandOptions& o);
+
+/// Prints the shipped scenarios and suites.
+int ListCommand();
+
+/// Loads (with overrides) and prints the resolved scenario YAML without running it.
+int ResolveCommand(const std::string& scenario, const std::vector<std::string>& set);
+
+}  // namespace sb::bench

@@ -1,0 +1,43 @@
+#pragma once
+/// One episode (paper §VI-A): rest → grasp → track → desired path (record s* and the true
+/// desired surface) → initial path (re-grasp if asked) → servo until a stop criterion.
+/// Writes into out_dir: scenario.resolved.yaml, meta.json, steps.csv, summary.json (and plots).
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "softbench/bench/scenario.h"
+
+namespace sb::bench {
+
+/// Episode statuses (summary.json "status").
+///  converged: lattice RMSE over the servoed nodes < stop.threshold;
+///  stalled: no progress over stop.stall_window, or the servo-phase cap reached;
+///  diverged: error grew beyond stop.diverge_factor × initial, or the simulation diverged;
+///  tracking_lost: the camera saw nothing of the object / the tracker failed;
+///  error: the episode could not run (the message says why).
+struct EpisodeOptions {
+  bool plots = true;    ///< call scripts/plot_episode.py (skipped with a warning if unavailable)
+  bool verbose = false; ///< one line per servo frame on stderr
+};
+
+/// Never throws for numerical outcomes (they become the status); throws std::invalid_argument
+/// only for a scenario the engine/controller reject at construction. Returns summary.json.
+nlohmann::json RunEpisode(const Scenario& scenario, const std::string& out_dir, const EpisodeOptions& options = {});
+
+/// True when the engine, camera, tracker and servo modules were all built in.
+bool EpisodesAvailable();
+
+/// The stable summary.json skeleton (every key present, numbers null): scenario, seed,
+/// status, message, steps, lattice_rmse_m{initial,final}, shape_rmse_m{initial,final},
+/// tracking_rmse_m{mean,max}, time_to_threshold_s, steps_to_threshold, fps{tracking,servoing,total},
+/// jacobian, jacobian_condition{mean,max}, servo_seconds, wall_seconds.
+nlohmann::json EmptySummary(const Scenario& scenario);
+
+/// Writes scenario.resolved.yaml and meta.json into out_dir (first thing an episode does).
+void WriteEpisodeHeader(const Scenario& scenario, const std::string& out_dir);
+
+/// Runs scripts/plot_<kind>.py on a results folder; warns (stderr) and returns false if
+/// python3 or matplotlib is missing or the script fails. Never throws.
+bool RunPlotScript(const std::string& kind, const std::string& dir);
+
+}  // namespace sb::bench

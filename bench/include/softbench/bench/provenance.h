@@ -1,0 +1,29 @@
+#pragma once
+/// Provenance of a run (CONVENTIONS §13): what built it, where and when it ran.
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace sb::bench {
+
+struct Provenance {
+  std::string softbench_version;  ///< project version from CMake
+  std::string git_sha;            ///< HEAD at run time (configure-time value if git is unavailable)
+  bool git_dirty = false;         ///< uncommitted changes in the source tree
+  std::string host;               ///< hostname
+  std::string cpu_model;          ///< /proc/cpuinfo "model name"
+  int cpu_count = 0;              ///< hardware threads
+  std::string compiler;           ///< e.g. "GNU 12.2.0"
+  std::string build_type;         ///< CMAKE_BUILD_TYPE
+  std::string start_time_utc;     ///< ISO 8601, e.g. "2026-12-12T15:40:00Z"
+};
+
+/// Collects the provenance now (runs `git` in the source directory; cheap, once per run).
+Provenance CollectProvenance();
+nlohmann::json ToJson(const Provenance& p);
+/// UTC now as ISO 8601.
+std::string UtcNowIso();
+/// Directory holding assets/ (the source tree, baked at configure time; overridable with the
+/// SOFTBENCH_ASSETS environment variable).
+std::string AssetsDir();
+
+}  // namespace sb::bench

@@ -1,0 +1,227 @@
+#pragma once
+/// A scenario is data (CONVENTIONS §13): one YAML file in assets/scenarios/ per task, with an
+/// explicit seed. Every field has an in-class default; `LoadScenario` fills in the defaults,
+/// validates every key (unknown keys and bad values -> std::invalid_argument naming the file,
+/// the key path and the value, with a did-you-mean for misspelt keys), and `ToYaml` writes the
+/// resolved scenario (every default filled in) so that a results folder can be rerun alone.
+///
+/// Frames/units: world W is z-up, gravity −z; positions [m], angles [rad], times [s].
+/// Object-relative grasp points are in the object's rest frame O (centred on the object,
+/// x along its longest side, z up for flat objects).
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sb::bench {
+
+using Vec3d = std::array<double, 3>;
+using Vec6d = std::array<double, 6>;
+
+/// Stiffness of the ground-truth object. 0 = the engine's default for the kind (the resolved
+/// scenario holds the actual value).
+struct StiffnessSpec {
+  double youngs_modulus = 0.0;  ///< E [Pa] (tet kinds: rope, paper, volumes).
+  double poisson = 0.0;         ///< ν [-] in [0, 0.5); 0 = kind default.
+  double stretch = 0.0;         ///< ks per link [N/m] (mass-spring kinds: string, cloth).
+  double bending = -1.0;        ///< kb per bending link [N/m] (mass-spring); < 0 = kind default.
+  bool operator==(const StiffnessSpec&) const = default;
+};
+
+struct ObjectSpec {
+  /// rope | string | cloth | paper | foam_block | shoe_sole | foam_cylinder | convoluted_foam
+  std::string kind = "rope";
+  StiffnessSpec stiffness;
+  double density = 0.0;            ///< tet kinds [kg/m³]; 0 = kind default.
+  double mass = 0.0;               ///< mass-spring kinds: total mass [kg]; 0 = kind default.
+  double mass_damping = -1.0;      ///< c in f = −c·m·v [1/s]; < 0 = engine default.
+  std::array<int, 3> resolution = {0, 0, 0};  ///< mesh nodes per axis (meaning per kind); 0 = default.
+  Vec3d size = {0, 0, 0};          ///< extent [m] (meaning per kind); 0 = kind default.
+  /// Rest placement: `position` = where the centre of the rest bounding box goes in W [m]
+  /// (null = the engine's default placement of the kind), `rpy` = extra roll/pitch/yaw about
+  /// that centre [rad]. Independent of where the engine puts the origin of O.
+  std::optional<Vec3d> position;
+  Vec3d rpy = {0, 0, 0};
+  int surface_samples = 1000;      ///< rest-surface samples = the controller's p^u (and the truth).
+  /// Which rest faces p^u samples: "all", or "up" (faces whose rest normal points to +z: the
+  /// paper's semi-cylinder for the rope, the visible side for sheets).
+  std::string surface_facing = "all";
+  bool operator==(const ObjectSpec&) const = default;
+};
+
+struct LatticeSpec {
+  std::array<int, 3> nodes = {8, 8, 3};
+  double margin = 0.01;            ///< [m]
+  std::string weights = "uniform";  ///< uniform | cotangent
+  bool prune_empty_cells = false;
+  bool operator==(const LatticeSpec&) const = default;
+};
+
+struct GripperSpec {
+  std::string name = "g";
+  /// Grasp point [m] (desired phase), along the object frame O axes, relative to the centre of
+  /// the object's rest bounding box (so "[-0.35, 0, 0]" is one end of a 0.7 m rope).
+  Vec3d grasp = {0, 0, 0};
+  /// Grasp point used from the initial phase on (T2.4). Absent = same as `grasp`.
+  std::optional<Vec3d> regrasp;
+  double radius = 0.02;            ///< nodes within this distance are held [m].
+  int k_nearest = 0;               ///< if > 0: hold the k nearest nodes instead of a radius.
+  bool operator==(const GripperSpec&) const = default;
+};
+
+/// One gripper's motion in one path segment: a constant world twist that makes the gripper
+/// translate by `translate` [m] and rotate by the rotation vector `rotate` [rad] (world frame,
+/// about the gripper origin) over the segment's duration.
+struct GripperMove {
+  Vec3d translate = {0, 0, 0};
+  Vec3d rotate = {0, 0, 0};
+  bool operator==(const GripperMove&) const = default;
+};
+
+struct PathSegment {
+  double duration = 1.0;                 ///< [s]
+  std::vector<GripperMove> grippers;     ///< one per gripper (missing ones stay still).
+  bool operator==(const PathSegment&) const = default;
+};
+
+struct PathSpec {
+  /// Where this path starts: "rest" (fresh object at rest, grasped with the phase's grasp
+  /// points) or "previous" (continue from the previous phase's end). The desired path always
+  /// starts from rest.
+  std::string from = "previous";
+  std::vector<PathSegment> segments;
+  double settle = 0.5;                   ///< still time after the last segment [s].
+  bool operator==(const PathSpec&) const = default;
+};
+
+struct RegionSpec {
+  /// full | sections | quarter | outer_surface | nodes
+  std::string kind = "full";
+  int axis = 0;                      ///< lattice axis for sections/quarter (0 = longest).
+  int of = 5;                        ///< number of sections.
+  std::vector<int> sections;         ///< 1-based sections (e.g. [2, 4] of 5).
+  std::vector<int> nodes;            ///< explicit lattice node ids (kind = nodes).
+  /// For T2.6: keep only the half of each section on one side of the centre line along
+  /// `half_axis` (−1 = off, otherwise 0/1/2), `half_side` = −1 or +1.
+  int half_axis = -1;
+  int half_side = 1;
+  bool operator==(const RegionSpec&) const = default;
+};
+
+struct ServoSpec {
+  RegionSpec region;
+  std::string action_mask = "full";     ///< full | translation | planar
+  std::string jacobian = "exact";       ///< paper | exact | numeric | laplacian | diminishing-rigidity | sim
+  double gain = 0.1;                    ///< k_p [1/s]
+  Vec6d axis_gains = {1, 1, 1, 1, 1, 1};  ///< per-axis scale of k_p [-]
+  double ramp = 2.0;                    ///< gain ramp from 0 [s]
+  double max_linear_speed = 0.05;       ///< per gripper [m/s]
+  double max_angular_speed = 0.5;       ///< per gripper [rad/s]
+  double damping = 1e-4;                ///< damped pseudo-inverse [-]
+  bool operator==(const ServoSpec&) const = default;
+};
+
+struct NoiseSpec {
+  bool enabled = true;
+  double scale = 1.0;         ///< multiplies every D435 noise term [-]
+  double dropout = 0.01;      ///< random invalid-pixel rate [-]
+  bool operator==(const NoiseSpec&) const = default;
+};
+
+struct IntrinsicsSpec {
+  int width = 424, height = 240;
+  double fx = 212.115, fy = 212.115, cx = 211.465, cy = 117.930;
+  double near = 0.1, far = 10.0;
+  bool operator==(const IntrinsicsSpec&) const = default;
+};
+
+struct CameraSpec {
+  Vec3d eye = {0, 0, 1.0};
+  Vec3d target = {0, 0, 0.3};
+  Vec3d up = {0, 1, 0};
+  IntrinsicsSpec intrinsics;
+  NoiseSpec noise;
+  bool operator==(const CameraSpec&) const = default;
+};
+
+struct TableSpec {
+  bool enabled = false;
+  double height = 0.0;        ///< table top z [m]
+  double friction = 0.5;      ///< [-]
+  bool operator==(const TableSpec&) const = default;
+};
+
+struct SimSpec {
+  std::string mode = "quasi_static";  ///< quasi_static | dynamic
+  double control_rate = 30.0;         ///< control frames per second [Hz]
+  double dt = 0.0;                    ///< sim step [s]; 0 = engine default
+  double gravity = 9.81;              ///< |g| along −z [m/s²]
+  bool operator==(const SimSpec&) const = default;
+};
+
+struct StopSpec {
+  double duration = 20.0;        ///< servo-phase cap [s]
+  int max_steps = 0;             ///< servo-phase cap [frames]; 0 = duration·rate
+  double threshold = 0.005;      ///< converged when lattice RMSE < threshold [m]
+  double stall_window = 3.0;     ///< stalled when RMSE improved < stall_ratio over this [s]
+  double stall_ratio = 0.01;     ///< relative improvement counted as progress [-]
+  double diverge_factor = 3.0;   ///< diverged when RMSE > factor · initial (and > 2·threshold)
+  bool operator==(const StopSpec&) const = default;
+};
+
+struct PlannerSpec {
+  std::string mode = "none";     ///< none | targets | auto
+  /// mode = targets: intermediate targets recorded at these times along the initial path [s],
+  /// servoed in reverse order before s* (the paper's §VII-E by hand).
+  std::vector<double> targets;
+  double switch_threshold = 0.015;  ///< switch to the next target below this lattice RMSE [m]
+  bool operator==(const PlannerSpec&) const = default;
+};
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+  unsigned seed = 1;
+  ObjectSpec object;
+  LatticeSpec lattice;
+  std::vector<GripperSpec> grippers;
+  PathSpec desired_path{.from = "rest", .segments = {}, .settle = 0.5};
+  PathSpec initial_path;
+  ServoSpec servo;
+  CameraSpec camera;
+  TableSpec table;
+  SimSpec sim;
+  StopSpec stop;
+  PlannerSpec planner;
+  bool operator==(const Scenario&) const = default;
+
+  /// Cross-field rules; throws std::invalid_argument naming the key path (prefix "<file>: ").
+  void Validate(const std::string& file = "<scenario>") const;
+  /// Servo-phase frame cap (max_steps, or duration·control_rate).
+  int MaxServoSteps() const;
+};
+
+/// One `--set key.path=value` override; `value` is YAML scalar/flow text ("0.5", "[1,2,3]").
+struct Override {
+  std::string path;
+  std::string value;
+};
+/// Parses "a.b.c=v"; throws std::invalid_argument on a missing '='.
+Override ParseOverride(const std::string& text);
+
+/// Loads, applies overrides (in order), fills defaults and validates.
+/// Throws std::invalid_argument "<file>: <key.path> = <value>: <expected>" for bad values,
+/// "<file>: unknown key 'servo.gian' (did you mean 'servo.gain'?)" for unknown keys,
+/// "<file>:<line>:<col>: malformed YAML: ..." for syntax errors, "<file>: cannot open" if missing.
+Scenario LoadScenario(const std::string& file, const std::vector<Override>& overrides = {});
+/// Same, from YAML text (`file` only names it in messages).
+Scenario ParseScenario(const std::string& yaml_text, const std::string& file,
+                       const std::vector<Override>& overrides = {});
+
+/// The resolved scenario as YAML text (every field, defaults included).
+std::string ToYaml(const Scenario& scenario);
+
+/// Levenshtein distance (for did-you-mean).
+int EditDistance(const std::string& a, const std::string& b);
+
+}  // namespace sb::bench

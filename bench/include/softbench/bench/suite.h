@@ -1,0 +1,62 @@
+#pragma once
+/// Suites (assets/suites/*.yaml): a list of scenarios × seeds with overrides and gates.
+/// Each episode runs in a child process (`softbench run`), so episodes own their world and GL
+/// context and a crash takes down one cell only. Writes into out_dir: one folder per episode,
+/// summary.md, summary.csv, summary.json {episodes, gates{passed, failures}}, fps.png.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sb::bench {
+
+/// Pass when status ∈ `status` and (if any accuracy criterion is enabled) final true shape
+/// RMSE ≤ max_final_shape_rmse OR its reduction ≥ min_reduction.
+struct GateSpec {
+  std::vector<std::string> status = {"converged"};
+  double max_final_shape_rmse = 0.005;  ///< [m]; 0 = not checked
+  double min_reduction = 0.9;           ///< 1 − final/initial [-]; 0 = not checked
+  bool operator==(const GateSpec&) const = default;
+};
+
+struct SuiteEpisodeSpec {
+  std::string scenario;              ///< shipped name or path (relative to assets/scenarios)
+  std::string name;                  ///< folder/row name; "" = the scenario's name
+  std::vector<unsigned> seeds;       ///< empty = the suite's seeds
+  std::vector<std::string> set;      ///< extra "key=value" overrides
+  std::optional<GateSpec> gates;     ///< empty = the suite's gates
+  bool operator==(const SuiteEpisodeSpec&) const = default;
+};
+
+struct SuiteSpec {
+  std::string name = "suite";
+  std::string description;
+  std::vector<unsigned> seeds = {1};
+  std::vector<std::string> set;      ///< overrides for every episode (before the episode's own)
+  GateSpec gates;
+  double timeout = 900.0;            ///< per-episode wall-time cap [s]; the cell becomes "error"
+  std::vector<SuiteEpisodeSpec> episodes;
+};
+
+/// Loads and validates (unknown keys → did-you-mean, like scenarios). Throws std::invalid_argument.
+SuiteSpec LoadSuite(const std::string& file);
+
+struct SuiteRunOptions {
+  std::string out_dir;
+  int jobs = 0;                       ///< 0 = all hardware threads
+  std::vector<std::string> set;       ///< CLI overrides applied last to every episode
+  bool plots = true;
+};
+
+/// Evaluates one gate on an episode summary; returns "" on pass, else why it failed.
+std::string CheckGate(const GateSpec& gate, const nlohmann::json& summary);
+
+/// Runs the suite; returns the process exit code (0 = all gates passed, 1 = a gate failed).
+int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& options);
+
+/// Writes summary.md/csv/json for already-finished episode summaries (used by RunSuite).
+/// `gates` holds the per-row gate result ("" = pass). Returns true if every gate passed.
+bool WriteSuiteSummary(const std::string& out_dir, const std::string& suite_name,
+                       const std::vector<nlohmann::json>& summaries, const std::vector<std::string>& gate_failures);
+
+}  // namespace sb::bench

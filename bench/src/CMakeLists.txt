@@ -1,0 +1,49 @@
+# softbench::bench — scenarios, episodes, metrics, results; and the `softbench` CLI.
+set(SOFTBENCH_BENCH_SOURCES
+  scenario.cpp
+  results_io.cpp
+  provenance.cpp
+  catalogue.cpp
+  episode_common.cpp
+  suite.cpp
+  commands.cpp
+)
+# Parts that need the engine / controller modules are added as those targets appear, so this
+# file stays valid while the other modules are being written.
+set(SOFTBENCH_BENCH_LIBS softbench::common softbench::yaml softbench::json softbench::fmt Threads::Threads)
+if(TARGET softbench::sim)
+  list(APPEND SOFTBENCH_BENCH_SOURCES demo_sag.cpp)
+  list(APPEND SOFTBENCH_BENCH_LIBS softbench::sim)
+else()
+  list(APPEND SOFTBENCH_BENCH_SOURCES demo_sag_stub.cpp)
+endif()
+set(SOFTBENCH_HAVE_EPISODES OFF)
+if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/episode.cpp)
+  set(SOFTBENCH_HAVE_EPISODES ON)
+  list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp)
+  list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo)
+else()
+  list(APPEND SOFTBENCH_BENCH_SOURCES episode_stub.cpp)
+endif()
+
+add_library(softbench_bench ${SOFTBENCH_BENCH_SOURCES})
+add_library(softbench::bench ALIAS softbench_bench)
+target_include_directories(softbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+target_link_libraries(softbench_bench PUBLIC ${SOFTBENCH_BENCH_LIBS})
+softbench_target_defaults(softbench_bench)
+
+# Provenance baked at configure time (the runtime `git` call takes precedence when it works).
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse HEAD
+                OUTPUT_VARIABLE SOFTBENCH_GIT_SHA OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT SOFTBENCH_GIT_SHA)
+  set(SOFTBENCH_GIT_SHA unknown)
+endif()
+set_source_files_properties(provenance.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SOFTBENCH_VERSION=\"${PROJECT_VERSION}\";SOFTBENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";SOFTBENCH_CONFIGURE_GIT_SHA=\"${SOFTBENCH_GIT_SHA}\";SOFTBENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+target_compile_definitions(softbench_bench PUBLIC $<$<BOOL:${SOFTBENCH_HAVE_EPISODES}>:SOFTBENCH_HAVE_EPISODES=1>)
+
+add_executable(softbench main.cpp)
+target_link_libraries(softbench PRIVATE softbench::bench softbench::cli11)
+softbench_target_defaults(softbench)
+set_target_properties(softbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

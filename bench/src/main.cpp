@@ -1,0 +1,75 @@
+// softbench CLI: argument parsing only (CLI11); every command lives in softbench::bench.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "softbench/bench/catalogue.h"
+#include "softbench/bench/commands.h"
+#include "softbench/bench/demo_sag.h"
+#include "softbench/bench/suite.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"softbench: shape-servoing benchmark on Bullet soft bodies (see results/README.md)"};
+  app.require_subcommand(1);
+
+  sb::bench::RunCommandOptions run;
+  auto* run_cmd = app.add_subcommand("run", "Run one scenario (one episode) and write its results folder");
+  run_cmd->add_option("scenario", run.scenario, "Scenario YAML file or shipped name (see `softbench list`)")->required();
+  run_cmd->add_option("--out", run.out_dir, "Results folder (default results/<scenario name>)");
+  run_cmd->add_option("--seed", run.seed, "Seed (overrides the scenario's)");
+  run_cmd->add_option("--set", run.set, "Override any scenario key: --set servo.gain=0.5 (repeatable)")->take_all();
+  bool run_no_plots = false;
+  run_cmd->add_flag("--no-plots", run_no_plots, "Do not call the plotting script");
+  run_cmd->add_flag("-v,--verbose", run.verbose, "One line per servo frame on stderr");
+
+  std::string suite_name;
+  sb::bench::SuiteRunOptions suite;
+  auto* suite_cmd = app.add_subcommand("suite", "Run a suite of episodes in parallel; exits 1 if a gate fails");
+  suite_cmd->add_option("suite", suite_name, "Suite YAML file or shipped name (ci, paper)")->required();
+  suite_cmd->add_option("--out", suite.out_dir, "Results folder (default results/<suite name>)");
+  suite_cmd->add_option("-j,--jobs", suite.jobs, "Episodes in parallel (default: all cores)");
+  suite_cmd->add_option("--set", suite.set, "Override a key in every episode (repeatable)")->take_all();
+  bool suite_no_plots = false;
+  suite_cmd->add_flag("--no-plots", suite_no_plots, "Do not call the plotting scripts");
+
+  app.add_subcommand("list", "List the shipped scenarios and suites");
+
+  std::string resolve_name;
+  std::vector<std::string> resolve_set;
+  auto* resolve_cmd = app.add_subcommand("resolve", "Print a scenario with every default filled in (no run)");
+  resolve_cmd->add_option("scenario", resolve_name, "Scenario YAML file or shipped name")->required();
+  resolve_cmd->add_option("--set", resolve_set, "Override a key (repeatable)")->take_all();
+
+  sb::bench::DemoSagOptions sag;
+  auto* demo_cmd = app.add_subcommand("demo", "Engine demonstrations");
+  demo_cmd->require_subcommand(1);
+  auto* sag_cmd = demo_cmd->add_subcommand("sag", "Stiffness-vs-sag table of every object (engine sag study)");
+  sag_cmd->add_option("--out", sag.out_dir, "Output folder for sag.md / sag.csv");
+  sag_cmd->add_option("--values", sag.values, "Stiffness values per object (log-spaced over two decades)")
+      ->check(CLI::Range(2, 20));
+  sag_cmd->add_flag("--quick", sag.quick, "Two objects, three values (smoke test)");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run_cmd) {
+      run.plots = !run_no_plots;
+      return sb::bench::RunCommand(run);
+    }
+    if (*suite_cmd) {
+      const sb::bench::SuiteSpec spec = sb::bench::LoadSuite(sb::bench::ResolveSuitePath(suite_name));
+      if (suite.out_dir.empty()) suite.out_dir = "results/" + spec.name;
+      suite.plots = !suite_no_plots;
+      return sb::bench::RunSuite(spec, suite);
+    }
+    if (app.got_subcommand("list")) return sb::bench::ListCommand();
+    if (*resolve_cmd) return sb::bench::ResolveCommand(resolve_name, resolve_set);
+    if (*sag_cmd) return sb::bench::RunDemoSag(sag);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "softbench: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "softbench: error: " << e.what() << "\n";
+    return 4;
+  }
+  return 0;
+}
