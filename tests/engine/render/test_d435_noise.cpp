@@ -136,9 +136,10 @@ TEST_CASE("left invalid band is f B / Z pixels wide", "[render][noise]") {
 }
 
 TEST_CASE("occlusion shadow left of a foreground box is about the disparity step wide", "[render][noise]") {
-  const CameraIntrinsics K = CameraIntrinsics::D435_848x480();
+  // 1.89 px at 424×240 (1 px after integer sampling), 3.79 px at 848×480.
+  const CameraIntrinsics K = GENERATE(CameraIntrinsics::D435_424x240(), CameraIntrinsics::D435_848x480());
   const TriangleMesh plane = MakePlane(30, 30), box = MakeBox(Vec3(0.2, 0.2, 0.02));
-  // Background at 0.8 m, box front face at 0.7 m: Δd = f B (1/0.7 − 1/0.8) = 3.79 px at 848×480.
+  // Background at 0.8 m, box front face at 0.7 m: Δd = f B (1/0.7 − 1/0.8).
   MeshInstance scene[2] = {{&plane, Isometry3(Eigen::Translation3d(0, 0, 0.8)), 1},
                            {&box, Isometry3(Eigen::Translation3d(0, 0, 0.71)), 2}};
   DepthImage clean, noisy;

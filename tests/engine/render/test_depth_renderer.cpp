@@ -1,6 +1,7 @@
 // Noise-off accuracy of the depth renderer against analytic geometry.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <thread>
 
 #include "softbench/render/back_projection.h"
 #include "softbench/render/primitives.h"
@@ -249,4 +250,21 @@ TEST_CASE("bad input: clear errors or an empty-but-valid result, never a crash",
     CHECK(img.width == 848);
     CHECK(R.Render(CameraIntrinsics{}, Isometry3::Identity(), {&inst, 1}, &img).status == RenderStatus::kOk);
   }
+}
+
+TEST_CASE("a renderer on another thread gets its own context and the same depth", "[render]") {
+  // The bench may run episodes on worker threads: each thread gets its own OSMesa context.
+  const CameraIntrinsics K = test::OffCentreK();
+  const TriangleMesh sphere = MakeSphere(0.1, 24, 48);
+  const Isometry3 X_WC = LookAt(Vec3(0.2, -0.3, 0.8), Vec3::Zero(), Vec3::UnitZ());
+  MeshInstance inst{&sphere, Isometry3::Identity(), 3};
+  DepthImage here, there;
+  REQUIRE(test::SharedRenderer().Render(K, X_WC, {&inst, 1}, &here, true).status == RenderStatus::kOk);
+  std::thread worker([&] {
+    DepthRenderer r;
+    r.Render(K, X_WC, {&inst, 1}, &there, true);
+  });
+  worker.join();
+  CHECK(there.z == here.z);  // llvmpipe is bit-stable (notes §1.6)
+  CHECK(there.id == here.id);
 }
