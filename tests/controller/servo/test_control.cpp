@@ -1,0 +1,243 @@
+// Control law (§V-B): pseudo-inverse, gains, ramp, masks, saturation, statuses; closed loop
+// on the ARAP plant.
+#include <catch2/catch.hpp>
+#include <cstdio>
+
+#include "arap_plant.h"
+#include "softbench/servo/servo.h"
+
+using namespace sb;
+using namespace sb::servo;
+using namespace sb::servo::testing;
+
+namespace {
+
+ControlOptions Unbounded() {
+  ControlOptions o;
+  o.damping = 0.0;
+  o.rcond = 1e-12;
+  o.max_linear_speed = 0.0;
+  o.max_angular_speed = 0.0;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("ComputeCommand: exact pseudo-inverse, diagonal gain, ramp", "[control]") {
+  std::srand(3);
+  const Eigen::MatrixXd J = Eigen::MatrixXd::Random(30, 12);
+  Eigen::VectorXd x(12);
+  x << 0.1, 0.2, -0.3, 0.05, -0.02, 0.01, -0.1, 0.0, 0.3, 0.02, 0.03, -0.04;
+  const Eigen::VectorXd e = J * x;
+  ControlOptions o = Unbounded();
+  o.gain = 2.0;
+  o.gain_rotation = 0.5;
+  const ControlCommand c = ComputeCommand(J, e, 10.0, o);
+  REQUIRE(c.twists.size() == 2);
+  for (int l = 0; l < 2; ++l) {
+    CHECK((c.twists[l].v + 2.0 * x.segment<3>(6 * l)).norm() < 1e-12);
+    CHECK((c.twists[l].w + 0.5 * x.segment<3>(6 * l + 3)).norm() < 1e-12);
+  }
+  CHECK_FALSE(c.singular);
+  o.ramp_time = 4.0;
+  const ControlCommand c0 = ComputeCommand(J, e, 0.0, o), c1 = ComputeCommand(J, e, 1.0, o);
+  CHECK(c0.twists[0].v.norm() == 0.0);
+  CHECK((c1.twists[0].v - 0.25 * c.twists[0].v).norm() < 1e-12);
+}
+
+TEST_CASE("ComputeCommand: masks keep masked DOFs exactly zero; saturation bounds hold", "[control]") {
+  std::srand(5);
+  const Eigen::MatrixXd J = Eigen::MatrixXd::Random(24, 18);  // 3 grippers
+  const Eigen::VectorXd e = 5.0 * Eigen::VectorXd::Random(24);
+  ControlOptions o = Unbounded();
+  o.mask = ActionMask::kTranslation;
+  for (const Twist& t : ComputeCommand(J, e, 1.0, o).twists) {
+    CHECK(t.w == Vec3::Zero());
+    CHECK(t.v.norm() > 0.0);
+  }
+  o.mask = ActionMask::kPlanar;
+  for (const Twist& t : ComputeCommand(J, e, 1.0, o).twists) {
+    CHECK(t.v.z() == 0.0);
+    CHECK(t.w.x() == 0.0);
+    CHECK(t.w.y() == 0.0);
+  }
+  o.plane_normal = Vec3(1, 1, 0);
+  const Vec3 n = o.plane_normal.normalized();
+  for (const Twist& t : ComputeCommand(J, e, 1.0, o).twists) {
+    CHECK(std::abs(t.v.dot(n)) < 1e-15 * (1 + t.v.norm()));
+    CHECK((t.w - t.w.dot(n) * n).norm() < 1e-15 * (1 + t.w.norm()));
+  }
+  o = ControlOptions{};
+  o.max_linear_speed = 0.02;
+  o.max_angular_speed = 0.1;
+  const ControlCommand c = ComputeCommand(J, 100.0 * e, 1.0, o);
+  CHECK(c.saturated);
+  for (const Twist& t : c.twists) {
+    CHECK(t.v.norm() <= 0.02 * (1 + 1e-12));
+    CHECK(t.w.norm() <= 0.1 * (1 + 1e-12));
+  }
+}
+
+TEST_CASE("ComputeCommand: singular and non-finite inputs give bounded finite commands; bad options throw",
+          "[control]") {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Random(12, 12);
+  J.col(4).setZero();
+  J.col(10).setZero();
+  const Eigen::VectorXd e = Eigen::VectorXd::Random(12);
+  const ControlCommand c = ComputeCommand(J, e, 1.0, ControlOptions{});
+  CHECK(c.singular);
+  for (const Twist& t : c.twists) {
+    CHECK(t.IsFinite());
+    CHECK(t.v.norm() <= 0.05 + 1e-12);
+  }
+  Eigen::VectorXd bad = e;
+  bad(3) = std::nan("");
+  const ControlCommand z = ComputeCommand(Eigen::MatrixXd::Random(12, 12), bad, 1.0, ControlOptions{});
+  for (const Twist& t : z.twists) CHECK(t.AsVector() == Eigen::Matrix<double, 6, 1>::Zero());
+  ControlOptions o;
+  o.gain = 0.0;
+  CHECK_THROWS_WITH(o.Validate(), Catch::Contains("servo.control.gain = 0: must be > 0"));
+  o.gain = -1.0;
+  CHECK_THROWS_WITH(o.Validate(), Catch::Contains("servo.control.gain = -1"));
+  o = ControlOptions{};
+  o.mask = ActionMask::kPlanar;
+  o.plane_normal = Vec3::Zero();
+  CHECK_THROWS_WITH(o.Validate(), Catch::Contains("plane_normal"));
+  CHECK_THROWS_WITH(ActionMaskFromString("diagonal"), Catch::Contains("servo.control.mask = diagonal"));
+}
+
+TEST_CASE("ShapeServo: NaN in s^c gives status non_finite and a zero command; k_p <= 0 throws", "[control]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  ServoOptions so;
+  ShapeServo servo(m, MakePartition(m, sc.gripped, {}, true), so);
+  Points s = m.RestNodes();
+  s(1, 7) = std::nan("");
+  const Points target = m.RestNodes();
+  ServoInput in;
+  in.s = &s;
+  in.target = &target;
+  in.X_WG = sc.X_WG;
+  const ServoResult r = servo.Step(in);
+  CHECK(r.status == ServoStatus::kNonFinite);
+  REQUIRE(r.twists.size() == 2);
+  for (const Twist& t : r.twists) CHECK(t.AsVector() == Eigen::Matrix<double, 6, 1>::Zero());
+  CHECK_FALSE(r.Report().empty());
+  so.control.gain = -0.5;
+  CHECK_THROWS_WITH(ShapeServo(m, MakePartition(m, sc.gripped, {}, true), so),
+                    Catch::Contains("servo.control.gain = -0.5"));
+  ServoOptions so2;
+  CHECK_THROWS_WITH(ShapeServo(m, MakePartition(m, sc.gripped, {}, true), so2).Step(ServoInput{}),
+                    Catch::Contains("servo.input.s.cols"));
+}
+
+namespace {
+
+struct LoopResult {
+  std::vector<double> rmse;
+  std::vector<ServoResult> steps;
+};
+
+LoopResult RunLoop(const lattice::LatticeModel& m, const Scene& sc, const Points& target, ServoOptions so,
+                   int steps, double dt, std::vector<int> servoed = {}) {
+  ArapPlant plant(m, sc);
+  ShapeServo servo(m, MakePartition(m, sc.gripped, servoed, servoed.empty()), so);
+  LoopResult out;
+  for (int k = 0; k < steps; ++k) {
+    ServoInput in;
+    in.s = &plant.s();
+    in.R = &plant.R();
+    in.X_WG = plant.X_WG();
+    in.target = &target;
+    in.time = k * dt;
+    const ServoResult r = servo.Step(in);
+    out.rmse.push_back(r.rmse);
+    out.steps.push_back(r);
+    plant.Apply(r.twists, dt);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Closed loop on the ARAP plant with exact: monotone, exponential decay at the k_p rate",
+          "[control][closed_loop][slow]") {
+  for (Shape sh : {Shape::kVolume, Shape::kRope}) {
+    const lattice::LatticeModel m = MakeLattice(sh);
+    const Scene sc = MakeGrippers(m);
+    const Equilibrium goal = MakeEquilibrium(m, sc, Deform::kBent, 0.4);
+    ServoOptions so;
+    so.control = Unbounded();
+    so.control.gain = 1.0;
+    so.converged_rmse = 1e-6;
+    const double dt = 0.05;
+    const LoopResult r = RunLoop(m, sc, goal.s, so, 60, dt);
+    bool monotone = true;
+    for (size_t k = 1; k < r.rmse.size(); ++k) monotone = monotone && r.rmse[k] < r.rmse[k - 1];
+    // Discrete-time rate: e_{k+1} = (1 − k_p dt) e_k  ->  λ = −ln(1 − k_p dt)/dt = 1.026 /s.
+    const double expected = -std::log(1.0 - so.control.gain * dt) / dt;
+    const double rate_early = std::log(r.rmse[0] / r.rmse[20]) / (20 * dt);
+    const double rate_late = std::log(r.rmse[20] / r.rmse[40]) / (20 * dt);
+    std::printf("[closed loop] %s: rmse %.2f mm -> %.4f mm in %.1f s; decay rate %.3f /s (steps 0-20), %.3f /s "
+                "(20-40), expected %.3f /s\n",
+                Name(sh), r.rmse[0] * 1e3, r.rmse.back() * 1e3, 60 * dt, rate_early, rate_late, expected);
+    CHECK(monotone);
+    CHECK(rate_late == Approx(expected).epsilon(0.05));
+    CHECK(rate_early == Approx(expected).epsilon(0.3));
+  }
+}
+
+TEST_CASE("Closed loop: translation-only and planar masks keep masked DOFs at zero; saturation holds",
+          "[control][closed_loop][slow]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kSheet);
+  const Scene sc = MakeGrippers(m);
+  const Equilibrium goal = MakeEquilibrium(m, sc, Deform::kBent, 0.3);
+  ServoOptions so;
+  so.control.max_linear_speed = 0.02;
+  so.control.max_angular_speed = 0.2;
+  so.control.mask = ActionMask::kTranslation;
+  LoopResult r = RunLoop(m, sc, goal.s, so, 25, 0.05);
+  bool ok = true, bounded = true;
+  for (const auto& st : r.steps)
+    for (const Twist& t : st.twists) {
+      ok = ok && t.w == Vec3::Zero();
+      bounded = bounded && t.v.norm() <= 0.02 * (1 + 1e-12);
+    }
+  CHECK(ok);
+  CHECK(bounded);
+  CHECK(r.rmse.back() < r.rmse.front());
+  so.control.mask = ActionMask::kPlanar;
+  so.control.max_linear_speed = 0.03;
+  r = RunLoop(m, sc, goal.s, so, 25, 0.05);
+  ok = bounded = true;
+  for (const auto& st : r.steps)
+    for (const Twist& t : st.twists) {
+      ok = ok && t.v.z() == 0.0 && t.w.x() == 0.0 && t.w.y() == 0.0;
+      bounded = bounded && t.v.norm() <= 0.03 * (1 + 1e-12) && t.w.norm() <= 0.2 * (1 + 1e-12);
+    }
+  CHECK(ok);
+  CHECK(bounded);
+  CHECK(r.rmse.back() < r.rmse.front());
+}
+
+TEST_CASE("ShapeServo statuses: converged on a reachable target, stalled on an unreachable one",
+          "[control][closed_loop][slow]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const Equilibrium goal = MakeEquilibrium(m, sc, Deform::kTwisted, 0.3);
+  ServoOptions so;
+  so.converged_rmse = 0.001;
+  so.control.max_linear_speed = 0.2;
+  so.control.max_angular_speed = 2.0;
+  LoopResult r = RunLoop(m, sc, goal.s, so, 120, 0.05);
+  CHECK(r.steps.front().status == ServoStatus::kOk);
+  CHECK(r.steps.back().status == ServoStatus::kConverged);
+  // ARAP cannot stretch: a uniformly scaled lattice is unreachable -> stalled.
+  const Points stretched = 1.3 * m.RestNodes();
+  so.stall_window = 1.0;
+  r = RunLoop(m, sc, stretched, so, 80, 0.05);
+  CHECK(r.steps.back().status == ServoStatus::kStalled);
+  CHECK(r.steps.back().rmse > 0.005);
+  for (const auto& st : r.steps)
+    for (const Twist& t : st.twists) CHECK(t.IsFinite());
+}
