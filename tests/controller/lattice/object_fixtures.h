@@ -21,28 +21,28 @@ struct ObjectFixture {
   bool two_sided = false;    ///< thin sheet: visible from both sides
 };
 
-/// Rope: a semi-cylinder 0.7 m long, 1 cm in diameter (curved half + flat face; the paper
-/// uses a semi-cylinder so that the rotation about the rope axis is observable).
-inline ObjectFixture Rope(double length = 0.7, double radius = 0.005, double step = 0.005) {
+/// Rope: a semi-cylinder 0.7 m long, 1 cm in diameter (the paper uses a semi-cylinder so
+/// that the roll about the rope axis is observable): the curved half on y >= 0 and the flat
+/// face in the plane y = 0 (normal −y), so an oblique camera from −y, +z sees both.
+inline ObjectFixture Rope(double length = 0.7, double radius = 0.005, double step = 0.005, int around = 6, int flat = 4) {
   ObjectFixture f{"rope", {}, {}, {15, 3, 3}};
   std::vector<Vec3> P, N;
   const int nl = static_cast<int>(std::round(length / step)) + 1;
   for (int i = 0; i < nl; ++i) {
     const double x = -length / 2 + i * length / (nl - 1);
-    for (int k = 0; k <= 6; ++k) {  // curved half, angle 0..π, z >= 0
-      const double a = M_PI * k / 6.0;
+    for (int k = 0; k <= around; ++k) {  // curved half, angle −π/2..π/2
+      const double a = -M_PI / 2 + M_PI * k / around;
       P.emplace_back(x, radius * std::cos(a), radius * std::sin(a));
       N.emplace_back(0, std::cos(a), std::sin(a));
     }
-    for (int k = 1; k <= 3; ++k) {  // flat face z = 0
-      P.emplace_back(x, -radius + 2 * radius * k / 4.0, 0.0);
-      N.emplace_back(0, 0, -1);
+    for (int k = 1; k < flat; ++k) {  // flat face y = 0
+      P.emplace_back(x, 0.0, -radius + 2 * radius * k / flat);
+      N.emplace_back(0, -1, 0);
     }
   }
   f.p_u.resize(3, P.size());
   f.n_u.resize(3, N.size());
   for (size_t j = 0; j < P.size(); ++j) f.p_u.col(j) = P[j], f.n_u.col(j) = N[j];
-  f.p_u.row(2).array() -= f.p_u.row(2).mean();
   return f;
 }
 

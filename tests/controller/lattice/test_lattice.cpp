@@ -155,10 +155,13 @@ TEST_CASE("Lattice build invariants on rope, sheet and volume", "[lattice]") {
         const Mat3 A = m.FrameUL().linear();
         CHECK((A.transpose() * A - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12);
         CHECK(A.determinant() == Approx(1.0));
-        CHECK(std::abs(A.col(0).dot(X.linear().col(0))) == Approx(1.0).epsilon(1e-9));
-        CHECK(std::abs(A.col(2).dot(X.linear().col(2))) == Approx(1.0).epsilon(1e-9));
         const Vec3 size_O = f.p_u.rowwise().maxCoeff() - f.p_u.rowwise().minCoeff();
-        CHECK((m.Extent() - (size_O.array() + 0.02).matrix()).cwiseAbs().maxCoeff() < 1e-9);
+        std::array<int, 3> order = {0, 1, 2};
+        std::sort(order.begin(), order.end(), [&](int a, int b) { return size_O(a) > size_O(b); });
+        for (int k = 0; k < 3; ++k) {
+          CHECK(std::abs(A.col(k).dot(X.linear().col(order[k]))) == Approx(1.0).epsilon(1e-9));
+          CHECK(m.Extent()(k) == Approx(size_O(order[k]) + 0.02).epsilon(1e-9));
+        }
         // Nodes sit on the regular grid of the lattice frame.
         for (int i = 0; i < m.NumNodes(); ++i) {
           const Eigen::Vector3i g = m.GridIndex(i);

@@ -1,0 +1,119 @@
+#pragma once
+/// Step 4 of the tracking pipeline (paper §IV-D): deform the lattice s^c so that the matched
+/// object points p_a^c = B_a s^c reach their targets t = p'_a^c under an ARAP prior, with
+/// the gripper-held ("known") nodes eliminated.
+///
+/// Two systems, both factored once per call and re-solved in every flip-flop iteration
+/// (rotations by SVD/polar, then the linear solve):
+///  - kPaper (eq. 2 as written):  (Γ L + BᵀB) s = Γ b + Bᵀ t. Γ L is row-scaled, not
+///    symmetric -> LU backends only.
+///  - kSymmetric (energy consistent): minimises
+///        Σ_i γ_i Σ_{j∈N_i} (w_ij/2) ‖e_ij − R_i e^u_ij‖²  +  λ ‖B_a s − t‖²,
+///    whose normal equations are (L_Γ + λ BᵀB) s = b_Γ + λ Bᵀt with per-edge weights
+///    w_ij (γ_i + γ_j)/2 in L_Γ and b_Γ,i = Σ_j (w_ij/2)(γ_i R_i + γ_j R_j) e^u_ij. SPD as soon
+///    as every lattice component holds a matched point or a known node -> Cholesky.
+///  With Γ = I both systems coincide.
+/// Γ: γ_i = gamma_matched (paper: 0.1) for the nodes of tets that hold a matched point,
+/// gamma_other (1) elsewhere.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "softbench/lattice/arap.h"
+#include "softbench/lattice/lattice.h"
+
+namespace sb::tracking {
+
+enum class TrackingSystem { kPaper, kSymmetric };
+
+enum class SparseBackend {
+  kAuto,         ///< the measured fastest for the system: kEigenLdlt (symmetric), kEigenLu (paper)
+  kEigenLdlt,    ///< Eigen::SimplicialLDLT (symmetric only)
+  kCholmod,      ///< SuiteSparse CHOLMOD simplicial LDLᵀ via Eigen::CholmodSimplicialLDLT (symmetric only)
+  kEigenLu,      ///< Eigen::SparseLU, COLAMD ordering
+  kKlu,          ///< SuiteSparse KLU
+  kUmfpack,      ///< SuiteSparse UMFPACK
+};
+const char* ToString(TrackingSystem s);
+const char* ToString(SparseBackend b);
+/// Parses "paper" / "symmetric", and "auto", "eigen_ldlt", "cholmod", "eigen_lu", "klu",
+/// "umfpack"; throws std::invalid_argument naming `field` otherwise.
+TrackingSystem ParseTrackingSystem(const std::string& name, const std::string& field = "fit.system");
+SparseBackend ParseSparseBackend(const std::string& name, const std::string& field = "fit.backend");
+
+struct LatticeFitOptions {
+  TrackingSystem system = TrackingSystem::kSymmetric;
+  SparseBackend backend = SparseBackend::kAuto;
+  double gamma_matched = 0.1;  ///< Γ at nodes of tets holding matched points (paper: 0.1) [-]
+  double gamma_other = 1.0;    ///< Γ elsewhere (paper: 1) [-]
+  double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
+  int max_iterations = 20;     ///< flip-flop cap
+  double tolerance = 1e-5;     ///< converged when max_i ‖Δs_i‖ < tolerance [m]
+  /// Rotations by a warm-started iterative polar extraction (Müller et al. 2016) instead of
+  /// a 3×3 SVD per node; same fixed point, a fraction of the cost.
+  bool fast_rotations = true;
+  void Validate(const std::string& prefix = "fit") const;
+};
+
+enum class FitStatus { kConverged, kNotConverged, kSolveFailed };
+const char* ToString(FitStatus s);
+
+struct LatticeFitResult {
+  FitStatus status = FitStatus::kConverged;
+  int iterations = 0;
+  double last_change = 0.0;  ///< max node displacement in the last iteration [m]
+  double factor_ms = 0.0;    ///< assembly + numeric factorisation [ms]
+  double iterate_ms = 0.0;   ///< all flip-flop iterations [ms]
+};
+
+class SparseSolver;  // private backend interface (src/sparse_backend.h)
+
+class LatticeFitter {
+ public:
+  /// Throws std::invalid_argument for bad options (incl. a Cholesky backend with kPaper).
+  /// The model must outlive the fitter.
+  LatticeFitter(const lattice::LatticeModel& model, const LatticeFitOptions& options);
+  ~LatticeFitter();
+  LatticeFitter(const LatticeFitter&) = delete;
+  LatticeFitter& operator=(const LatticeFitter&) = delete;
+
+  /// Nodes whose positions are given at every Fit (gripper-held). Re-runs the symbolic
+  /// analysis; a no-op if the set is unchanged. Indices must be distinct and in range.
+  void SetKnownNodes(const std::vector<int>& nodes);
+  const std::vector<int>& KnownNodes() const { return known_; }
+
+  /// matched: object-point indices (size n_a), targets: 3×(≥ n_a), known_positions: 3×n_k in
+  /// the order of KnownNodes(). s: in = the initial guess, out = the fitted lattice (left
+  /// unchanged on kSolveFailed, which is also returned when a lattice component holds neither
+  /// a matched point nor a known node: its position would be undetermined). R: in = warm start for fast rotations (size nl, or empty),
+  /// out = the optimal rotations at the returned s.
+  LatticeFitResult Fit(const std::vector<int>& matched, const Points& targets, const Points& known_positions,
+                       Points* s, lattice::Rotations* R);
+
+  const LatticeFitOptions& Options() const { return options_; }
+
+ private:
+  void Rotations(const Points& s, lattice::Rotations* R) const;
+  void Analyze();
+
+  const lattice::LatticeModel* model_;
+  LatticeFitOptions options_;
+  std::vector<int> known_, free_, slot_;  // slot_[i]: row in the free system, or −(k+1) for known k
+  Eigen::SparseMatrix<double> A_, A_ff_;  // full nl×nl and free×free, pattern of L
+  std::vector<int> edge_pos_, diag_pos_;  // value index in A_ of CSR edge e / diagonal i
+  std::vector<std::array<int, 16>> tet_pos_;
+  std::vector<int> ff_pos_;                 // value index in A_ -> in A_ff_ (or −1)
+  std::vector<std::array<int, 3>> fk_;      // (free row, known slot, value index in A_)
+  std::unique_ptr<SparseSolver> solver_;
+  bool analyzed_ = false;
+  std::vector<int> component_;  // connected component of each node (pruned lattices may split)
+  int num_components_ = 0;
+  // Per-call scratch.
+  std::vector<double> gamma_;
+  std::vector<char> tet_matched_, anchored_;
+  Points data_rhs_, b_, s_new_;
+  Eigen::MatrixXd rhs_, x_, rhs_known_;
+};
+
+}  // namespace sb::tracking

@@ -1,0 +1,151 @@
+#pragma once
+/// The tracking pipeline of paper §IV: per frame, from the camera's cloud (world frame W),
+/// the camera centre and the gripper poses, update the lattice shape s^c, the object shape
+/// p^c = B s^c and the optimal node rotations R_i.
+///
+///   1. crop to the bounding box of the previous p^c + margin, voxel grid   (cloud_filter.h)
+///   2. visible points p_v of p^c: normals vs sightline                      (surface_normals.h)
+///   3. rigid ICP p_v -> cloud, applied to p^c and s^c                       (rigid_icp.h)
+///   4. two-way correspondences, rejection                                   (correspondences.h)
+///   5. ARAP deformation with Γ, known gripper nodes eliminated              (lattice_fit.h)
+///
+/// Model immutable (copied in), per-frame state and scratch preallocated. On failure the
+/// state is left as it was and the status says why; s^c never holds NaN.
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "softbench/common/camera.h"
+#include "softbench/lattice/arap.h"
+#include "softbench/lattice/lattice.h"
+#include "softbench/tracking/cloud_filter.h"
+#include "softbench/tracking/correspondences.h"
+#include "softbench/tracking/lattice_fit.h"
+#include "softbench/tracking/rigid_icp.h"
+#include "softbench/tracking/surface_normals.h"
+
+namespace sb::tracking {
+
+struct TrackerOptions {
+  CloudFilterOptions filter;
+  IcpOptions icp;
+  CorrespondenceOptions correspondences;
+  LatticeFitOptions fit;
+  bool run_icp = true;               ///< step 3 on/off (ablation)
+  int min_cloud_points = 10;         ///< fewer filtered cloud points: tracking_lost
+  int min_matched_points = 10;       ///< fewer matched points: tracking_lost
+  /// Rest-normal estimation when the caller gives none (see EstimateRestNormals).
+  int normals_k = 10;
+  double normals_probe_radius = 0.015;  ///< [m]
+  void Validate(const std::string& prefix = "tracker") const;
+};
+
+enum class TrackStatus {
+  kOk,            ///< tracked, flip-flop converged
+  kNotConverged,  ///< tracked, flip-flop hit its cap (state updated, finite)
+  kTrackingLost,  ///< too few cloud / visible / matched points, ICP lost: state unchanged
+  kSolveFailed,   ///< the sparse factorisation or solve failed: state unchanged
+};
+const char* ToString(TrackStatus s);
+
+/// Per-step wall times of one frame [ms].
+struct StageTimes {
+  double filter = 0, visibility = 0, icp = 0, correspondences = 0, deformation = 0, total = 0;
+};
+
+struct TrackResult {
+  TrackStatus status = TrackStatus::kOk;
+  std::string reason;          ///< for kTrackingLost / kSolveFailed: what was missing
+  int cloud_points = 0;        ///< filtered cloud points d_f
+  int visible_points = 0;      ///< |p_v|
+  int matched_points = 0;      ///< n_a
+  double matched_fraction = 0; ///< n_a / |p_v|
+  int icp_iterations = 0;
+  double icp_rmse = 0;         ///< [m]
+  bool icp_converged = false;
+  int flipflop_iterations = 0;
+  double flipflop_change = 0;  ///< last max node change [m]
+  StageTimes ms;
+  /// One line, e.g. "ok: 812 pts, 95% of 430 visible matched, icp 4 it 1.2 mm, ff 6 it, 0.41 ms".
+  std::string Report() const;
+};
+
+struct GripperPose {
+  int id = 0;
+  Isometry3 X_WG = Isometry3::Identity();
+};
+
+/// Optional: the camera model, lets step 1 visit only the pixels of the projected crop box
+/// of an organised cloud instead of the whole frame.
+struct CameraView {
+  CameraIntrinsics K;
+  Isometry3 X_WC = Isometry3::Identity();
+};
+
+class Tracker {
+ public:
+  /// model: built from p^u (frame O); the reference shape is p^c = X_WO p^u, s^c = X_WO s^u.
+  /// rest_normals: optional outward normals of p^u (3×n), else estimated from p^u
+  /// (TrackerOptions::normals_*). Throws std::invalid_argument for bad options.
+  Tracker(lattice::LatticeModel model, const TrackerOptions& options, const Isometry3& X_WO = Isometry3::Identity(),
+          const RestNormals* rest_normals = nullptr);
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  /// Resets the state to the given lattice shape (3×nl, finite) with R from it.
+  void Reset(const Points& s_c);
+
+  /// At grasp time: nodes (lattice indices) become rigidly attached to gripper `gripper_id`
+  /// at pose X_WG; their current offsets in the gripper frame are saved. Replaces that
+  /// gripper's previous set. Nodes held by another gripper are rejected (invalid_argument).
+  void SetKnownNodes(int gripper_id, const std::vector<int>& nodes, const Isometry3& X_WG);
+  void ClearKnownNodes(int gripper_id);
+  /// The k lattice nodes of the current s^c nearest to p_W (the paper uses k = 8).
+  std::vector<int> NearestNodes(const Vec3& p_W, int k = 8) const;
+
+  /// One frame. cloud_W: organised or not, NaN = invalid. p_WC: camera centre in W.
+  /// grippers: this frame's poses; a gripper with known nodes that is missing here leaves its
+  /// nodes free for this frame.
+  TrackResult Track(const PointCloud& cloud_W, const Vec3& p_WC, std::span<const GripperPose> grippers = {},
+                    const CameraView* view = nullptr);
+
+  const lattice::LatticeModel& Model() const { return model_; }
+  const TrackerOptions& Options() const { return options_; }
+  const Points& LatticeShape() const { return s_c_; }          ///< s^c, 3×nl [m], W
+  const Points& ObjectShape() const { return p_c_; }           ///< p^c, 3×n [m], W
+  const lattice::Rotations& NodeRotations() const { return R_; }  ///< R_i at s^c
+  const RestNormals& Normals() const { return normals_; }
+  /// The last frame's intermediate sets (for plots and tests).
+  const Points& FilteredCloud() const { return d_f_; }         ///< first result.cloud_points columns
+  const std::vector<int>& VisiblePoints() const { return visible_; }
+  const std::vector<int>& MatchedPoints() const { return matched_; }
+
+ private:
+  struct Grip {
+    std::vector<int> nodes;
+    Points p_G;  // node offsets in the gripper frame
+  };
+
+  lattice::LatticeModel model_;
+  TrackerOptions options_;
+  RestNormals normals_;
+  NormalTransfer normal_transfer_;
+  LatticeFitter fitter_;
+  CloudFilter filter_;
+  std::map<int, Grip> grips_;
+
+  // State.
+  Points s_c_, p_c_;
+  lattice::Rotations R_;
+  // Scratch.
+  Points d_f_, n_c_, p_vis_, n_vis_, p_work_, targets_, s_work_, known_pos_;
+  lattice::Rotations R_work_;
+  std::vector<int> visible_, matched_, known_nodes_;
+  PointKdTree cloud_tree_;
+  IcpScratch icp_scratch_;
+  CorrespondenceScratch corr_scratch_;
+};
+
+}  // namespace sb::tracking

@@ -1,0 +1,108 @@
+#include "softbench/tracking/cloud_filter.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "softbench/common/check.h"
+
+namespace sb::tracking {
+
+void CloudFilterOptions::Validate(const std::string& prefix) const {
+  if (!std::isfinite(margin) || margin < 0) InvalidArgument(prefix + ".margin", margin, "must be finite and >= 0 [m]");
+  if (!std::isfinite(voxel) || voxel < 0) InvalidArgument(prefix + ".voxel", voxel, "must be finite and >= 0 [m] (0 disables)");
+}
+
+PixelRoi ProjectBox(const Aabb& box_W, const Isometry3& X_WC, const CameraIntrinsics& K) {
+  PixelRoi full{0, K.width, 0, K.height};
+  if (box_W.IsEmpty()) return {0, 0, 0, 0};
+  const Isometry3 X_CW = X_WC.inverse();
+  double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p_W((c & 1) ? box_W.max.x() : box_W.min.x(), (c & 2) ? box_W.max.y() : box_W.min.y(),
+                   (c & 4) ? box_W.max.z() : box_W.min.z());
+    const Vec3 p_C = X_CW * p_W;
+    if (!(p_C.z() > K.near)) return full;  // a corner behind the camera: the projection is unbounded
+    const Eigen::Vector2d uv = K.Project(p_C);
+    umin = std::min(umin, uv.x()), umax = std::max(umax, uv.x());
+    vmin = std::min(vmin, uv.y()), vmax = std::max(vmax, uv.y());
+  }
+  // The projection of a convex box is the hull of its corners' projections; pixel k covers
+  // [k − 0.5, k + 0.5], so round outwards.
+  PixelRoi r;
+  r.u0 = std::clamp(static_cast<int>(std::floor(umin)), 0, K.width);
+  r.u1 = std::clamp(static_cast<int>(std::ceil(umax)) + 1, 0, K.width);
+  r.v0 = std::clamp(static_cast<int>(std::floor(vmin)), 0, K.height);
+  r.v1 = std::clamp(static_cast<int>(std::ceil(vmax)) + 1, 0, K.height);
+  if (r.u1 < r.u0) r.u1 = r.u0;
+  if (r.v1 < r.v0) r.v1 = r.v0;
+  return r;
+}
+
+int CloudFilter::Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxel, Points* out, const PixelRoi* roi) {
+  SB_CHECK(out != nullptr);
+  const Points& P = cloud_W.p_W;
+  in_box_.clear();
+  if (box_W.IsEmpty()) return 0;
+  const Vec3 lo = box_W.min, hi = box_W.max;
+  auto visit = [&](int k) {
+    const double x = P(0, k), y = P(1, k), z = P(2, k);
+    // NaN compares false, so invalid pixels drop out here too.
+    if (x >= lo.x() && x <= hi.x() && y >= lo.y() && y <= hi.y() && z >= lo.z() && z <= hi.z()) in_box_.push_back(k);
+  };
+  if (roi != nullptr && cloud_W.IsOrganised()) {
+    const int w = cloud_W.width;
+    for (int v = std::max(0, roi->v0); v < std::min(cloud_W.height, roi->v1); ++v)
+      for (int u = std::max(0, roi->u0); u < std::min(w, roi->u1); ++u) visit(v * w + u);
+  } else {
+    for (int k = 0; k < P.cols(); ++k) visit(k);
+  }
+  const int m = static_cast<int>(in_box_.size());
+  if (out->cols() < std::max(m, 1)) out->resize(3, std::max<Eigen::Index>(m, 2 * out->cols()));
+  if (voxel <= 0.0) {
+    for (int a = 0; a < m; ++a) out->col(a) = P.col(in_box_[a]);
+    return m;
+  }
+  // Open-addressing hash on the voxel index (relative to the box corner, so all three
+  // indices are small and non-negative), table at most half full.
+  size_t cap = 16;
+  while (cap < 2 * static_cast<size_t>(m)) cap *= 2;
+  if (keys_.size() < cap) {
+    keys_.resize(cap);
+    slot_out_.resize(cap);
+  }
+  std::fill(keys_.begin(), keys_.begin() + cap, int64_t{-1});
+  if (counts_.size() < static_cast<size_t>(m)) counts_.resize(m);
+  const double inv = 1.0 / voxel;
+  int nv = 0;
+  for (int a = 0; a < m; ++a) {
+    const auto p = P.col(in_box_[a]);
+    const int64_t ix = static_cast<int64_t>((p.x() - lo.x()) * inv);
+    const int64_t iy = static_cast<int64_t>((p.y() - lo.y()) * inv);
+    const int64_t iz = static_cast<int64_t>((p.z() - lo.z()) * inv);
+    const int64_t key = ix | (iy << 21) | (iz << 42);
+    size_t h = static_cast<size_t>((ix * 73856093) ^ (iy * 19349663) ^ (iz * 83492791)) & (cap - 1);
+    while (keys_[h] != -1 && keys_[h] != key) h = (h + 1) & (cap - 1);
+    if (keys_[h] == -1) {
+      keys_[h] = key;
+      slot_out_[h] = nv;
+      out->col(nv) = p;
+      counts_[nv] = 1;
+      ++nv;
+    } else {
+      const int o = slot_out_[h];
+      out->col(o) += p;
+      ++counts_[o];
+    }
+  }
+  for (int o = 0; o < nv; ++o) out->col(o) /= counts_[o];
+  return nv;
+}
+
+Points CropAndVoxelize(const PointCloud& cloud_W, const Aabb& box_W, double voxel) {
+  CloudFilter f;
+  Points out;
+  const int n = f.Apply(cloud_W, box_W, voxel, &out);
+  return out.leftCols(n);
+}
+
+}  // namespace sb::tracking

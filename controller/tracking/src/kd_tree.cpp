@@ -1,0 +1,71 @@
+#include "softbench/tracking/kd_tree.h"
+
+#include <nanoflann.hpp>
+
+#include "softbench/common/check.h"
+
+namespace sb::tracking {
+namespace {
+
+// nanoflann dataset adaptor over the first `n` columns of a 3×N matrix.
+struct ColumnsAdaptor {
+  const Points* P = nullptr;
+  int n = 0;
+  size_t kdtree_get_point_count() const { return static_cast<size_t>(n); }
+  double kdtree_get_pt(size_t i, size_t d) const { return (*P)(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(i)); }
+  template <class Bbox>
+  bool kdtree_get_bbox(Bbox&) const { return false; }
+};
+
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ColumnsAdaptor>, ColumnsAdaptor, 3, uint32_t>;
+
+// Leaf size 10–20 was the measured optimum (notes §2.2).
+constexpr int kLeafSize = 12;
+
+}  // namespace
+
+struct PointKdTree::Impl {
+  ColumnsAdaptor data;
+  std::unique_ptr<Tree> tree;
+};
+
+PointKdTree::PointKdTree() : impl_(std::make_unique<Impl>()) {}
+PointKdTree::~PointKdTree() = default;
+PointKdTree::PointKdTree(PointKdTree&&) noexcept = default;
+PointKdTree& PointKdTree::operator=(PointKdTree&&) noexcept = default;
+
+void PointKdTree::Build(const Points& P, int count) {
+  const int n = count < 0 ? static_cast<int>(P.cols()) : count;
+  SB_CHECK(n <= P.cols());
+  impl_->data.P = &P;
+  impl_->data.n = n;
+  size_ = n;
+  if (!impl_->tree) {
+    impl_->tree = std::make_unique<Tree>(3, impl_->data,
+                                         nanoflann::KDTreeSingleIndexAdaptorParams(
+                                             kLeafSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
+  }
+  if (n > 0) impl_->tree->buildIndex();
+}
+
+int PointKdTree::Nearest(const Vec3& q, double* dist2) const {
+  if (size_ == 0) return -1;
+  uint32_t idx = 0;
+  double d2 = 0.0;
+  nanoflann::KNNResultSet<double, uint32_t> rs(1);
+  rs.init(&idx, &d2);
+  impl_->tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+  if (dist2) *dist2 = d2;
+  return static_cast<int>(idx);
+}
+
+int PointKdTree::KNearest(const Vec3& q, int k, int* idx, double* dist2) const {
+  if (size_ == 0 || k <= 0) return 0;
+  static_assert(sizeof(int) == sizeof(uint32_t));
+  nanoflann::KNNResultSet<double, uint32_t> rs(static_cast<uint32_t>(k));
+  rs.init(reinterpret_cast<uint32_t*>(idx), dist2);
+  impl_->tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+  return static_cast<int>(rs.size());
+}
+
+}  // namespace sb::tracking

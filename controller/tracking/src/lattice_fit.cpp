@@ -1,0 +1,347 @@
+#include "softbench/tracking/lattice_fit.h"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "softbench/common/check.h"
+#include "sparse_backend.h"
+
+namespace sb::tracking {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Rotation maximising tr(Rᵀ F) by SVD (reflection fixed), as in lattice/arap.cpp.
+Mat3 PolarSvd(const Mat3& F) {
+  Eigen::JacobiSVD<Mat3> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 U = svd.matrixU();
+  if ((U * svd.matrixV().transpose()).determinant() < 0.0) U.col(2) = -U.col(2);
+  return U * svd.matrixV().transpose();
+}
+
+// Müller, Bender, Chentanez, Macklin (2016), "A robust method to extract the rotational part
+// of deformations": fixed-point iteration R <- exp(ω) R with ω = Σ_k r_k × f_k / |Σ_k r_k·f_k|,
+// whose fixed points have Rᵀ F symmetric (the polar rotation from a nearby start). Warm-started
+// from the previous frame it needs 1–3 iterations.
+Mat3 PolarIterative(const Mat3& F, Mat3 R) {
+  for (int it = 0; it < 30; ++it) {
+    const Vec3 num = R.col(0).cross(F.col(0)) + R.col(1).cross(F.col(1)) + R.col(2).cross(F.col(2));
+    const double den = std::abs(R.col(0).dot(F.col(0)) + R.col(1).dot(F.col(1)) + R.col(2).dot(F.col(2))) + 1e-300;
+    const Vec3 w = num / den;
+    const double a = w.norm();
+    if (a < 1e-13) break;
+    R = Eigen::AngleAxisd(a, w / a).toRotationMatrix() * R;
+  }
+  return R;
+}
+
+}  // namespace
+
+const char* ToString(TrackingSystem s) { return s == TrackingSystem::kPaper ? "paper" : "symmetric"; }
+
+const char* ToString(SparseBackend b) {
+  switch (b) {
+    case SparseBackend::kAuto: return "auto";
+    case SparseBackend::kEigenLdlt: return "eigen_ldlt";
+    case SparseBackend::kCholmod: return "cholmod";
+    case SparseBackend::kEigenLu: return "eigen_lu";
+    case SparseBackend::kKlu: return "klu";
+    case SparseBackend::kUmfpack: return "umfpack";
+  }
+  return "unknown";
+}
+
+const char* ToString(FitStatus s) {
+  switch (s) {
+    case FitStatus::kConverged: return "converged";
+    case FitStatus::kNotConverged: return "not_converged";
+    case FitStatus::kSolveFailed: return "solve_failed";
+  }
+  return "unknown";
+}
+
+TrackingSystem ParseTrackingSystem(const std::string& name, const std::string& field) {
+  if (name == "paper") return TrackingSystem::kPaper;
+  if (name == "symmetric") return TrackingSystem::kSymmetric;
+  InvalidArgument(field, name, "must be paper or symmetric");
+}
+
+SparseBackend ParseSparseBackend(const std::string& name, const std::string& field) {
+  for (SparseBackend b : {SparseBackend::kAuto, SparseBackend::kEigenLdlt, SparseBackend::kCholmod,
+                          SparseBackend::kEigenLu, SparseBackend::kKlu, SparseBackend::kUmfpack})
+    if (name == ToString(b)) return b;
+  InvalidArgument(field, name, "must be auto, eigen_ldlt, cholmod, eigen_lu, klu or umfpack");
+}
+
+void LatticeFitOptions::Validate(const std::string& prefix) const {
+  if (system != TrackingSystem::kPaper && system != TrackingSystem::kSymmetric)
+    InvalidArgument(prefix + ".system", static_cast<int>(system), "must be paper or symmetric");
+  if (!(gamma_matched > 0) || !std::isfinite(gamma_matched))
+    InvalidArgument(prefix + ".gamma_matched", gamma_matched, "must be finite and > 0");
+  if (!(gamma_other > 0) || !std::isfinite(gamma_other))
+    InvalidArgument(prefix + ".gamma_other", gamma_other, "must be finite and > 0");
+  if (!(data_weight > 0) || !std::isfinite(data_weight))
+    InvalidArgument(prefix + ".data_weight", data_weight, "must be finite and > 0");
+  if (max_iterations < 1) InvalidArgument(prefix + ".max_iterations", max_iterations, "must be >= 1");
+  if (!(tolerance > 0) || !std::isfinite(tolerance)) InvalidArgument(prefix + ".tolerance", tolerance, "must be finite and > 0 [m]");
+  if (system == TrackingSystem::kPaper && (backend == SparseBackend::kEigenLdlt || backend == SparseBackend::kCholmod))
+    InvalidArgument(prefix + ".backend", ToString(backend), "a Cholesky backend needs " + prefix + ".system = symmetric");
+}
+
+LatticeFitter::LatticeFitter(const lattice::LatticeModel& model, const LatticeFitOptions& options)
+    : model_(&model), options_(options) {
+  options_.Validate();
+  const bool sym = options_.system == TrackingSystem::kSymmetric;
+  SparseBackend b = options_.backend;
+  if (b == SparseBackend::kAuto) b = sym ? SparseBackend::kEigenLdlt : SparseBackend::kEigenLu;
+  solver_ = MakeSparseSolver(b, sym);
+
+  const int nl = model.NumNodes();
+  // A_ has the pattern of L (which already holds the tet edges and the diagonal); BᵀB only
+  // couples nodes of one tet, i.e. tet edges, so it adds no fill.
+  A_ = model.Laplacian();
+  A_.makeCompressed();
+  auto pos = [&](int r, int c) {
+    const int* inner = A_.innerIndexPtr();
+    const int b0 = A_.outerIndexPtr()[c], b1 = A_.outerIndexPtr()[c + 1];
+    const int* it = std::lower_bound(inner + b0, inner + b1, r);
+    SB_CHECK(it != inner + b1 && *it == r);
+    return static_cast<int>(it - inner);
+  };
+  const auto& off = model.NeighbourOffsets();
+  const auto& idx = model.NeighbourIndices();
+  edge_pos_.resize(idx.size());
+  diag_pos_.resize(nl);
+  for (int i = 0; i < nl; ++i) {
+    diag_pos_[i] = pos(i, i);
+    for (int e = off[i]; e < off[i + 1]; ++e) edge_pos_[e] = pos(i, idx[e]);
+  }
+  tet_pos_.resize(model.NumTets());
+  for (int t = 0; t < model.NumTets(); ++t)
+    for (int a = 0; a < 4; ++a)
+      for (int c = 0; c < 4; ++c) tet_pos_[t][4 * a + c] = pos(model.Tets()(a, t), model.Tets()(c, t));
+  gamma_.resize(nl);
+  tet_matched_.resize(model.NumTets());
+  // Connected components of the neighbour graph (BFS).
+  component_.assign(nl, -1);
+  std::vector<int> queue;
+  for (int i0 = 0; i0 < nl; ++i0) {
+    if (component_[i0] >= 0) continue;
+    queue.assign(1, i0);
+    component_[i0] = num_components_;
+    for (size_t q = 0; q < queue.size(); ++q)
+      for (int e = off[queue[q]]; e < off[queue[q] + 1]; ++e)
+        if (component_[idx[e]] < 0) {
+          component_[idx[e]] = num_components_;
+          queue.push_back(idx[e]);
+        }
+    ++num_components_;
+  }
+  anchored_.resize(num_components_);
+  Analyze();
+}
+
+LatticeFitter::~LatticeFitter() = default;
+
+void LatticeFitter::SetKnownNodes(const std::vector<int>& nodes) {
+  if (nodes == known_ && analyzed_) return;
+  const int nl = model_->NumNodes();
+  std::vector<char> seen(nl, 0);
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    const int n = nodes[k];
+    if (n < 0 || n >= nl)
+      InvalidArgument("known_nodes[" + std::to_string(k) + "]", n, "must be in [0, " + std::to_string(nl) + ")");
+    if (seen[n]) InvalidArgument("known_nodes[" + std::to_string(k) + "]", n, "duplicate node");
+    seen[n] = 1;
+  }
+  known_ = nodes;
+  Analyze();
+}
+
+void LatticeFitter::Analyze() {
+  const int nl = model_->NumNodes();
+  slot_.assign(nl, 0);
+  for (size_t k = 0; k < known_.size(); ++k) slot_[known_[k]] = -static_cast<int>(k) - 1;
+  free_.clear();
+  for (int i = 0; i < nl; ++i)
+    if (slot_[i] >= 0) {
+      slot_[i] = static_cast<int>(free_.size());
+      free_.push_back(i);
+    }
+  const int nf = static_cast<int>(free_.size());
+  // Free×free pattern, and the maps from A_'s value array.
+  std::vector<Eigen::Triplet<double>> trip;
+  ff_pos_.assign(A_.nonZeros(), -1);
+  fk_.clear();
+  for (int c = 0; c < nl; ++c)
+    for (int p = A_.outerIndexPtr()[c]; p < A_.outerIndexPtr()[c + 1]; ++p) {
+      const int r = A_.innerIndexPtr()[p];
+      if (slot_[r] < 0) continue;
+      if (slot_[c] >= 0) trip.emplace_back(slot_[r], slot_[c], 1.0);
+      else fk_.push_back({slot_[r], -slot_[c] - 1, p});
+    }
+  A_ff_.resize(nf, nf);
+  A_ff_.setFromTriplets(trip.begin(), trip.end());
+  A_ff_.makeCompressed();
+  for (int c = 0; c < nl; ++c) {
+    if (slot_[c] < 0) continue;
+    for (int p = A_.outerIndexPtr()[c]; p < A_.outerIndexPtr()[c + 1]; ++p) {
+      const int r = A_.innerIndexPtr()[p];
+      if (slot_[r] < 0) continue;
+      const int fc = slot_[c], fr = slot_[r];
+      const int* inner = A_ff_.innerIndexPtr();
+      const int* it = std::lower_bound(inner + A_ff_.outerIndexPtr()[fc], inner + A_ff_.outerIndexPtr()[fc + 1], fr);
+      ff_pos_[p] = static_cast<int>(it - inner);
+    }
+  }
+  rhs_.resize(nf, 3);
+  x_.resize(nf, 3);
+  rhs_known_.resize(nf, 3);
+  analyzed_ = nf == 0 || solver_->Analyze(A_ff_);
+}
+
+void LatticeFitter::Rotations(const Points& s, lattice::Rotations* R) const {
+  const lattice::LatticeModel& m = *model_;
+  const int nl = m.NumNodes();
+  const bool warm = options_.fast_rotations && static_cast<int>(R->size()) == nl;
+  if (static_cast<int>(R->size()) != nl) R->assign(nl, Mat3::Identity());
+  const auto& off = m.NeighbourOffsets();
+  const auto& idx = m.NeighbourIndices();
+  const auto& w = m.NeighbourWeights();
+  const Points& su = m.RestNodes();
+  for (int i = 0; i < nl; ++i) {
+    Mat3 F = Mat3::Zero();
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      const int j = idx[e];
+      F.noalias() += w[e] * (s.col(i) - s.col(j)) * (su.col(i) - su.col(j)).transpose();
+    }
+    if (!F.allFinite()) continue;
+    (*R)[i] = options_.fast_rotations ? PolarIterative(F, warm ? (*R)[i] : PolarSvd(F)) : PolarSvd(F);
+  }
+}
+
+LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Points& targets,
+                                    const Points& known_positions, Points* s, lattice::Rotations* R) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const lattice::LatticeModel& m = *model_;
+  const int nl = m.NumNodes(), nk = static_cast<int>(known_.size()), nf = static_cast<int>(free_.size());
+  const int na = static_cast<int>(matched.size());
+  SB_CHECK(s && R && s->cols() == nl);
+  SB_CHECK(targets.cols() >= na);
+  if (known_positions.cols() != nk)
+    InvalidArgument("fit.known_positions.cols", known_positions.cols(), "must equal the known node count " + std::to_string(nk));
+  LatticeFitResult res;
+  if (!analyzed_) {
+    res.status = FitStatus::kSolveFailed;
+    return res;
+  }
+  const bool sym = options_.system == TrackingSystem::kSymmetric;
+  const double lam = options_.data_weight;
+  // Every component needs a matched point or a known node, else the system is singular (a
+  // factorisation may still "succeed" on the rounding-level pivot, so check structurally).
+  std::fill(anchored_.begin(), anchored_.end(), 0);
+  for (int a = 0; a < na; ++a) anchored_[component_[m.Bindings()[matched[a]].nodes(0)]] = 1;
+  for (int k : known_) anchored_[component_[k]] = 1;
+  if (std::find(anchored_.begin(), anchored_.end(), 0) != anchored_.end()) {
+    res.status = FitStatus::kSolveFailed;
+    return res;
+  }
+
+  // Γ from the tets that hold matched points.
+  std::fill(tet_matched_.begin(), tet_matched_.end(), 0);
+  for (int a = 0; a < na; ++a) tet_matched_[m.Bindings()[matched[a]].tet] = 1;
+  std::fill(gamma_.begin(), gamma_.end(), options_.gamma_other);
+  for (int t = 0; t < m.NumTets(); ++t)
+    if (tet_matched_[t])
+      for (int k = 0; k < 4; ++k) gamma_[m.Tets()(k, t)] = options_.gamma_matched;
+
+  // Assemble A = Γ L (+ symmetric variant) + λ BᵀB into the fixed pattern.
+  double* Av = A_.valuePtr();
+  std::fill(Av, Av + A_.nonZeros(), 0.0);
+  const auto& off = m.NeighbourOffsets();
+  const auto& idx = m.NeighbourIndices();
+  const auto& w = m.NeighbourWeights();
+  for (int i = 0; i < nl; ++i)
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      const double we = sym ? 0.5 * w[e] * (gamma_[i] + gamma_[idx[e]]) : gamma_[i] * w[e];
+      Av[edge_pos_[e]] -= we;
+      Av[diag_pos_[i]] += we;
+    }
+  data_rhs_.setZero(3, nl);
+  for (int a = 0; a < na; ++a) {
+    const lattice::PointBinding& b = m.Bindings()[matched[a]];
+    const auto& tp = tet_pos_[b.tet];
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) Av[tp[4 * r + c]] += lam * b.bary(r) * b.bary(c);
+      data_rhs_.col(b.nodes(r)) += lam * b.bary(r) * targets.col(a);
+    }
+  }
+  // Known nodes: write them into s, move their columns to the right-hand side.
+  for (int k = 0; k < nk; ++k) s->col(known_[k]) = known_positions.col(k);
+  rhs_known_.setZero();
+  for (const auto& f : fk_) rhs_known_.row(f[0]) -= Av[f[2]] * known_positions.col(f[1]).transpose();
+  double* Affv = A_ff_.valuePtr();
+  for (int p = 0; p < A_.nonZeros(); ++p)
+    if (ff_pos_[p] >= 0) Affv[ff_pos_[p]] = Av[p];
+  if (nf > 0 && !solver_->Factorize(A_ff_)) {
+    res.status = FitStatus::kSolveFailed;
+    res.factor_ms = MsSince(t0);
+    return res;
+  }
+  const auto t1 = Clock::now();
+  res.factor_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+
+  // Flip-flop: rotations of the current s, then the linear solve.
+  s_new_ = *s;
+  Rotations(s_new_, R);
+  res.status = FitStatus::kNotConverged;
+  const Points& su = m.RestNodes();
+  for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
+    for (int a = 0; a < nf; ++a) {
+      const int i = free_[a];
+      Vec3 bi = Vec3::Zero();
+      if (sym) {
+        for (int e = off[i]; e < off[i + 1]; ++e) {
+          const int j = idx[e];
+          bi.noalias() += (0.5 * w[e]) * (gamma_[i] * (*R)[i] + gamma_[j] * (*R)[j]) * (su.col(i) - su.col(j));
+        }
+      } else {
+        for (int e = off[i]; e < off[i + 1]; ++e) {
+          const int j = idx[e];
+          bi.noalias() += (0.5 * w[e]) * ((*R)[i] + (*R)[j]) * (su.col(i) - su.col(j));
+        }
+        bi *= gamma_[i];
+      }
+      rhs_.row(a) = (bi + data_rhs_.col(i)).transpose() + rhs_known_.row(a);
+    }
+    if (!solver_->Solve(rhs_, &x_)) {
+      res.status = FitStatus::kSolveFailed;
+      res.iterate_ms = MsSince(t1);
+      return res;  // *s untouched except for the known columns (finite, given)
+    }
+    double change2 = 0.0;
+    for (int a = 0; a < nf; ++a) {
+      const Vec3 p = x_.row(a).transpose();
+      change2 = std::max(change2, (p - s_new_.col(free_[a])).squaredNorm());
+      s_new_.col(free_[a]) = p;
+    }
+    Rotations(s_new_, R);
+    res.iterations = it + 1;
+    res.last_change = std::sqrt(change2);
+    if (res.last_change < options_.tolerance) {
+      res.status = FitStatus::kConverged;
+      break;
+    }
+  }
+  if (nf == 0) res.status = FitStatus::kConverged;
+  *s = s_new_;
+  res.iterate_ms = MsSince(t1);
+  return res;
+}
+
+}  // namespace sb::tracking

@@ -1,0 +1,239 @@
+#include "softbench/tracking/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "softbench/common/check.h"
+
+namespace sb::tracking {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+const TrackerOptions& Validated(const TrackerOptions& o) {
+  o.Validate();
+  return o;
+}
+
+RestNormals MakeNormals(const lattice::LatticeModel& m, const TrackerOptions& o, const RestNormals* given) {
+  if (given == nullptr) return EstimateRestNormals(m.RestPoints(), o.normals_k, o.normals_probe_radius);
+  if (given->n_u.cols() != m.NumPoints() || given->n_u.rows() != 3)
+    InvalidArgument("rest_normals.n_u.cols", given->n_u.cols(), "must equal the rest point count " + std::to_string(m.NumPoints()));
+  RestNormals r = *given;
+  if (r.two_sided.empty()) r.two_sided.assign(m.NumPoints(), 0);
+  if (static_cast<int>(r.two_sided.size()) != m.NumPoints())
+    InvalidArgument("rest_normals.two_sided.size", r.two_sided.size(), "must be empty or the rest point count");
+  for (int j = 0; j < m.NumPoints(); ++j) {
+    const double len = r.n_u.col(j).norm();
+    if (!(len > 1e-12) || !std::isfinite(len))
+      InvalidArgument("rest_normals.n_u[" + std::to_string(j) + "] norm", len, "must be finite and > 0");
+    r.n_u.col(j) /= len;
+  }
+  return r;
+}
+
+}  // namespace
+
+void TrackerOptions::Validate(const std::string& prefix) const {
+  filter.Validate(prefix + ".filter");
+  icp.Validate(prefix + ".icp");
+  correspondences.Validate(prefix + ".correspondences");
+  fit.Validate(prefix + ".fit");
+  if (min_cloud_points < 1) InvalidArgument(prefix + ".min_cloud_points", min_cloud_points, "must be >= 1");
+  if (min_matched_points < 1) InvalidArgument(prefix + ".min_matched_points", min_matched_points, "must be >= 1");
+  if (normals_k < 3) InvalidArgument(prefix + ".normals_k", normals_k, "must be >= 3");
+  if (!(normals_probe_radius > 0) || !std::isfinite(normals_probe_radius))
+    InvalidArgument(prefix + ".normals_probe_radius", normals_probe_radius, "must be finite and > 0 [m]");
+}
+
+const char* ToString(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::kOk: return "ok";
+    case TrackStatus::kNotConverged: return "not_converged";
+    case TrackStatus::kTrackingLost: return "tracking_lost";
+    case TrackStatus::kSolveFailed: return "solve_failed";
+  }
+  return "unknown";
+}
+
+std::string TrackResult::Report() const {
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "%s%s%s: %d cloud pts, %d/%d visible matched (%.0f%%), icp %d it %.2f mm, ff %d it (%.1e m), "
+                "%.3f ms [filter %.3f vis %.3f icp %.3f corr %.3f def %.3f]",
+                ToString(status), reason.empty() ? "" : " (", reason.empty() ? "" : (reason + ")").c_str(), cloud_points,
+                matched_points, visible_points, 100.0 * matched_fraction, icp_iterations, 1e3 * icp_rmse,
+                flipflop_iterations, flipflop_change, ms.total, ms.filter, ms.visibility, ms.icp, ms.correspondences,
+                ms.deformation);
+  return buf;
+}
+
+Tracker::Tracker(lattice::LatticeModel model, const TrackerOptions& options, const Isometry3& X_WO,
+                 const RestNormals* rest_normals)
+    : model_(std::move(model)),
+      options_(Validated(options)),
+      normals_(MakeNormals(model_, options_, rest_normals)),
+      normal_transfer_(model_),
+      fitter_(model_, options_.fit) {
+  if (!X_WO.matrix().allFinite()) InvalidArgument("X_WO", "non-finite", "must be a finite pose");
+  Reset(X_WO * model_.RestNodes());
+  d_f_.resize(3, 1024);
+}
+
+void Tracker::Reset(const Points& s_c) {
+  if (s_c.cols() != model_.NumNodes() || !s_c.allFinite())
+    InvalidArgument("s_c.cols", s_c.cols(), "must be a finite 3×" + std::to_string(model_.NumNodes()) + " lattice shape");
+  s_c_ = s_c;
+  R_.clear();
+  lattice::ComputeRotations(model_, s_c_, &R_);
+  p_c_ = model_.Embed(s_c_);
+}
+
+void Tracker::SetKnownNodes(int gripper_id, const std::vector<int>& nodes, const Isometry3& X_WG) {
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    const int n = nodes[k];
+    if (n < 0 || n >= model_.NumNodes())
+      InvalidArgument("known_nodes[" + std::to_string(k) + "]", n, "must be a lattice node index");
+    for (const auto& [id, g] : grips_)
+      if (id != gripper_id && std::find(g.nodes.begin(), g.nodes.end(), n) != g.nodes.end())
+        InvalidArgument("known_nodes[" + std::to_string(k) + "]", n, "already held by gripper " + std::to_string(id));
+  }
+  if (!X_WG.matrix().allFinite()) InvalidArgument("X_WG", "non-finite", "must be a finite pose");
+  Grip g;
+  g.nodes = nodes;
+  g.p_G.resize(3, nodes.size());
+  const Isometry3 X_GW = X_WG.inverse();
+  for (size_t k = 0; k < nodes.size(); ++k) g.p_G.col(k) = X_GW * s_c_.col(nodes[k]);
+  grips_[gripper_id] = std::move(g);
+}
+
+void Tracker::ClearKnownNodes(int gripper_id) { grips_.erase(gripper_id); }
+
+std::vector<int> Tracker::NearestNodes(const Vec3& p_W, int k) const {
+  std::vector<int> order(model_.NumNodes());
+  for (int i = 0; i < model_.NumNodes(); ++i) order[i] = i;
+  k = std::clamp(k, 0, model_.NumNodes());
+  std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int a, int b) {
+    return (s_c_.col(a) - p_W).squaredNorm() < (s_c_.col(b) - p_W).squaredNorm();
+  });
+  order.resize(k);
+  return order;
+}
+
+TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::span<const GripperPose> grippers,
+                           const CameraView* view) {
+  const auto t0 = Clock::now();
+  TrackResult r;
+  auto lost = [&](TrackStatus st, std::string why) {
+    r.status = st;
+    r.reason = std::move(why);
+    r.ms.total = Ms(t0, Clock::now());
+    return r;
+  };
+  if (!p_WC.allFinite()) InvalidArgument("p_WC", "non-finite", "the camera centre must be finite");
+  if (cloud_W.Size() == 0) return lost(TrackStatus::kTrackingLost, "empty cloud");
+
+  // 1. Crop to the previous p^c's box + margin, voxelise.
+  Aabb box = BoundingBox(p_c_);
+  box.min.array() -= options_.filter.margin;
+  box.max.array() += options_.filter.margin;
+  PixelRoi roi;
+  const bool use_roi = view != nullptr && cloud_W.IsOrganised() && view->K.width == cloud_W.width &&
+                       view->K.height == cloud_W.height;
+  if (use_roi) roi = ProjectBox(box, view->X_WC, view->K);
+  const int nd = filter_.Apply(cloud_W, box, options_.filter.voxel, &d_f_, use_roi ? &roi : nullptr);
+  r.cloud_points = nd;
+  if (nd < options_.min_cloud_points)
+    return lost(TrackStatus::kTrackingLost, std::to_string(nd) + " cloud points in the crop box (all NaN or out of view?)");
+  cloud_tree_.Build(d_f_, nd);
+  const auto t1 = Clock::now();
+  r.ms.filter = Ms(t0, t1);
+
+  // 2. Visible points from the normals of p^c.
+  normal_transfer_.Apply(s_c_, normals_.n_u, &n_c_);
+  int nv = SelectVisible(p_c_, n_c_, normals_.two_sided, p_WC, &visible_);
+  if (nv < options_.min_matched_points)
+    return lost(TrackStatus::kTrackingLost, std::to_string(nv) + " visible object points");
+  if (p_vis_.cols() < nv) {
+    p_vis_.resize(3, model_.NumPoints());
+    n_vis_.resize(3, model_.NumPoints());
+  }
+  for (int a = 0; a < nv; ++a) {
+    p_vis_.col(a) = p_c_.col(visible_[a]);
+    n_vis_.col(a) = n_c_.col(visible_[a]);
+  }
+  const auto t2 = Clock::now();
+  r.ms.visibility = Ms(t1, t2);
+
+  // 3. Rigid ICP of p_v to d_f, applied to s^c, p^c (and the rotations' warm start).
+  s_work_ = s_c_;
+  R_work_ = R_;
+  p_work_ = p_c_;
+  if (options_.run_icp) {
+    const IcpResult icp = AlignRigid(p_vis_, &n_vis_, nv, d_f_, cloud_tree_, options_.icp, Isometry3::Identity(), &icp_scratch_);
+    r.icp_iterations = icp.iterations;
+    r.icp_rmse = icp.rmse;
+    r.icp_converged = icp.converged;
+    if (!icp.ok) return lost(TrackStatus::kTrackingLost, "ICP found " + std::to_string(icp.pairs) + " pairs");
+    const Mat3 Rx = icp.X.linear();
+    const Vec3 tx = icp.X.translation();
+    s_work_ = (Rx * s_work_).colwise() + tx;
+    p_work_ = (Rx * p_work_).colwise() + tx;
+    for (auto& Ri : R_work_) Ri = Rx * Ri;
+    // Visible set after the registration (§IV-B, last paragraph): re-test the rotated normals.
+    n_c_ = Rx * n_c_;
+    nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);
+  }
+  const auto t3 = Clock::now();
+  r.ms.icp = Ms(t2, t3);
+  r.visible_points = nv;
+
+  // 4. Correspondences.
+  const int na = FindCorrespondences(p_work_, visible_, d_f_, nd, cloud_tree_, options_.correspondences, &matched_,
+                                     &targets_, &corr_scratch_);
+  r.matched_points = na;
+  r.matched_fraction = nv > 0 ? static_cast<double>(na) / nv : 0.0;
+  const auto t4 = Clock::now();
+  r.ms.correspondences = Ms(t3, t4);
+  if (na < options_.min_matched_points)
+    return lost(TrackStatus::kTrackingLost, std::to_string(na) + " matched points");
+
+  // 5. Deformation, with the nodes of the grippers present in this frame known.
+  known_nodes_.clear();
+  int nk = 0;
+  for (const GripperPose& gp : grippers) {
+    const auto it = grips_.find(gp.id);
+    if (it != grips_.end()) nk += static_cast<int>(it->second.nodes.size());
+  }
+  known_pos_.resize(3, nk);
+  nk = 0;
+  for (const GripperPose& gp : grippers) {
+    const auto it = grips_.find(gp.id);
+    if (it == grips_.end()) continue;
+    if (!gp.X_WG.matrix().allFinite()) InvalidArgument("grippers[id=" + std::to_string(gp.id) + "].X_WG", "non-finite", "must be finite");
+    for (size_t k = 0; k < it->second.nodes.size(); ++k) {
+      known_nodes_.push_back(it->second.nodes[k]);
+      known_pos_.col(nk++) = gp.X_WG * it->second.p_G.col(k);
+    }
+  }
+  fitter_.SetKnownNodes(known_nodes_);
+  const LatticeFitResult fit = fitter_.Fit(matched_, targets_, known_pos_, &s_work_, &R_work_);
+  r.flipflop_iterations = fit.iterations;
+  r.flipflop_change = fit.last_change;
+  const auto t5 = Clock::now();
+  r.ms.deformation = Ms(t4, t5);
+  if (fit.status == FitStatus::kSolveFailed || !s_work_.allFinite())
+    return lost(TrackStatus::kSolveFailed, "sparse factorisation/solve failed");
+
+  s_c_ = s_work_;
+  R_ = R_work_;
+  model_.Embed(s_c_, &p_c_);
+  r.status = fit.status == FitStatus::kConverged ? TrackStatus::kOk : TrackStatus::kNotConverged;
+  r.ms.total = Ms(t0, Clock::now());
+  return r;
+}
+
+}  // namespace sb::tracking

@@ -1,0 +1,313 @@
+// The whole tracking pipeline on synthetic inputs (no engine): invariants, scripted
+// bend/twist accuracy, robustness and bad input.
+#include <catch2/catch.hpp>
+#include <cstdio>
+
+#include "tracking_script.h"
+
+using namespace sb;
+using namespace sb::tracking;
+using sb::testing::ObjectFixture;
+
+namespace {
+
+// What a camera at p_WC sees of the exact object points: those facing it (sheets: all).
+PointCloud VisibleSubset(const ObjectFixture& f, const Isometry3& X, const Vec3& p_WC) {
+  std::vector<int> keep;
+  const Points p = X * f.p_u;
+  const Points n = X.linear() * f.n_u;
+  for (int j = 0; j < p.cols(); ++j)
+    if (f.two_sided || n.col(j).dot(p.col(j) - p_WC) < 0) keep.push_back(j);
+  PointCloud c;
+  c.p_W.resize(3, keep.size());
+  for (size_t a = 0; a < keep.size(); ++a) c.p_W.col(a) = p.col(keep[a]);
+  return c;
+}
+
+RestNormals TrueNormals(const ObjectFixture& f) {
+  return {f.n_u, std::vector<uint8_t>(f.p_u.cols(), f.two_sided ? 1 : 0)};
+}
+
+// Exact settings for the invariance tests: no voxel grid, tight ICP and flip-flop.
+TrackerOptions ExactOptions() {
+  TrackerOptions o;
+  o.filter.voxel = 0.0;
+  o.icp.max_iterations = 100;
+  o.icp.tolerance = 1e-10;
+  o.fit.tolerance = 1e-11;
+  o.fit.max_iterations = 100;
+  return o;
+}
+
+void PrintFigures(const std::string& what, const sb::testing::ScriptResult& r) {
+  double max_last = 0;
+  for (size_t k = r.rms.size() > 5 ? r.rms.size() - 5 : 0; k < r.rms.size(); ++k) max_last = std::max(max_last, r.rms[k]);
+  std::printf("[figures] %-44s final RMS %.2f mm, max over last 5 frames %.2f mm, lost %d | %s\n", what.c_str(),
+              1e3 * r.final_rms, 1e3 * max_last, r.lost_frames, r.last_report.c_str());
+}
+
+}  // namespace
+
+TEST_CASE("Tracker: the rest shape is a fixed point", "[tracking][tracker]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects())
+    for (TrackingSystem sys : {TrackingSystem::kSymmetric, TrackingSystem::kPaper}) {
+      DYNAMIC_SECTION(f.name << " " << ToString(sys)) {
+        const lattice::LatticeModel m = lattice::LatticeModel::Build(f.p_u, sb::testing::DefaultOptions(f));
+        const Isometry3 X = sb::testing::SomePose();
+        const Vec3 eye = X * Vec3(0.05, -0.2, 0.6);
+        const RestNormals rn = TrueNormals(f);
+        TrackerOptions o = ExactOptions();
+        o.fit.system = sys;
+        Tracker tr(m, o, X, &rn);
+        const PointCloud cloud = VisibleSubset(f, X, eye);
+        for (int k = 0; k < 3; ++k) {
+          const TrackResult r = tr.Track(cloud, eye);
+          INFO(r.Report());
+          CHECK(r.status == TrackStatus::kOk);
+          CHECK(r.matched_fraction == Approx(1.0));
+        }
+        CHECK((tr.LatticeShape() - X * m.RestNodes()).cwiseAbs().maxCoeff() < 1e-9);
+      }
+    }
+}
+
+TEST_CASE("Tracker: a rigidly moved noise-free cloud is recovered rigidly", "[tracking][tracker]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    DYNAMIC_SECTION(f.name) {
+      const lattice::LatticeModel m = lattice::LatticeModel::Build(f.p_u, sb::testing::DefaultOptions(f));
+      const Isometry3 X0 = sb::testing::SomePose();
+      Isometry3 dX = Isometry3::Identity();
+      dX.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180, Vec3(0.3, 0.2, 1).normalized()).toRotationMatrix();
+      dX.translation() = Vec3(0.006, -0.004, 0.003);
+      const Isometry3 X1 = dX * X0;
+      const Vec3 eye = X0 * Vec3(0.05, -0.2, 0.6);
+      const RestNormals rn = TrueNormals(f);
+      Tracker tr(m, ExactOptions(), X0, &rn);
+      // The motion is spread over 8 frames (tips move ~2 mm per frame): an exactly resampled
+      // regular fixture aliases under nearest-neighbour matching once a frame's motion
+      // exceeds half the 5 mm sampling step (measured: the rope then sticks at ~3 mm).
+      double err = 1.0;
+      int frames = 0;
+      const Eigen::AngleAxisd aa(dX.linear());
+      while (frames < 20 && err >= 1e-6) {
+        const double a = std::min(1.0, (frames + 1) / 8.0);
+        Isometry3 Xk = Isometry3::Identity();
+        Xk.linear() = Eigen::AngleAxisd(a * aa.angle(), aa.axis()).toRotationMatrix();
+        Xk.translation() = a * dX.translation();
+        const PointCloud cloud = VisibleSubset(f, Xk * X0, eye);
+        const TrackResult r = tr.Track(cloud, eye);
+        INFO(r.Report());
+        CHECK(r.status != TrackStatus::kTrackingLost);
+        err = (tr.LatticeShape() - X1 * m.RestNodes()).colwise().norm().maxCoeff();
+        ++frames;
+      }
+      std::printf("[figures] rigid recovery %-6s: node error %.2e m after %d frame(s)\n", f.name.c_str(), err, frames);
+      CHECK(err < 1e-6);
+      // Rotations follow the rigid motion.
+      for (const Mat3& R : tr.NodeRotations()) CHECK((R - X1.linear()).cwiseAbs().maxCoeff() < 1e-5);
+    }
+  }
+}
+
+TEST_CASE("Tracker: scripted bend and twist, noise-free and with D435 noise", "[tracking][tracker][slow]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    DYNAMIC_SECTION(f.name) {
+      sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
+      // Noise-free.
+      const auto clean = sb::testing::RunScript(f, o);
+      PrintFigures(f.name + " bend/twist noise-free", clean);
+      CHECK(clean.finite);
+      CHECK(clean.lost_frames == 0);
+      CHECK(clean.final_rms < 0.002);
+      // Negative control: without tracking (ICP off, fit data term ~0) the error is large.
+      sb::testing::ScriptOptions frozen = o;
+      frozen.tracker.run_icp = false;
+      frozen.tracker.correspondences.max_distance = 1e-9;
+      frozen.tracker.min_matched_points = 1;
+      const auto fr = sb::testing::RunScript(f, frozen);
+      CHECK(fr.final_rms > 0.01);
+      // D435-level noise at 0.6 m (σ ≈ 2.7 mm at 424×240), two seeds.
+      for (uint32_t seed : {1u, 2u}) {
+        o.noise.sigma_at_06 = 0.0027;
+        o.seed = seed;
+        const auto noisy = sb::testing::RunScript(f, o);
+        PrintFigures(f.name + " bend/twist sigma 2.7 mm seed " + std::to_string(seed), noisy);
+        CHECK(noisy.finite);
+        CHECK(noisy.final_rms < 0.005);
+      }
+    }
+  }
+}
+
+TEST_CASE("Tracker: paper vs symmetric system on the scripted bend/twist", "[tracking][tracker][slow]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    DYNAMIC_SECTION(f.name) {
+      double rms[2][2];
+      for (int sys = 0; sys < 2; ++sys)
+        for (int noisy = 0; noisy < 2; ++noisy) {
+          sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
+          o.tracker.fit.system = sys == 0 ? TrackingSystem::kPaper : TrackingSystem::kSymmetric;
+          o.noise.sigma_at_06 = noisy ? 0.0027 : 0.0;
+          const auto r = sb::testing::RunScript(f, o);
+          rms[sys][noisy] = r.final_rms;
+          CHECK(r.finite);
+          PrintFigures(f.name + (sys == 0 ? " paper" : " symmetric") + (noisy ? " noisy" : " clean"), r);
+        }
+      CHECK(rms[0][0] < 0.005);
+      CHECK(rms[1][0] < 0.005);
+    }
+  }
+}
+
+TEST_CASE("Tracker: robustness to dropout, an occluding gripper and a start offset", "[tracking][tracker][slow]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    DYNAMIC_SECTION(f.name) {
+      {
+        sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
+        o.noise.dropout = 0.3;
+        o.noise.sigma_at_06 = 0.0027;
+        const auto r = sb::testing::RunScript(f, o);
+        PrintFigures(f.name + " 30% dropout + noise", r);
+        CHECK(r.finite);
+        CHECK(r.final_rms < 0.005);
+      }
+      {
+        sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
+        o.occluder = true;
+        o.noise.sigma_at_06 = 0.0027;
+        const auto r = sb::testing::RunScript(f, o);
+        PrintFigures(f.name + " occluding gripper + noise", r);
+        CHECK(r.finite);
+        CHECK(r.final_rms < 0.006);
+      }
+      {
+        // Start 3 cm and 10° off the true reference pose; no deformation, the object still.
+        sb::testing::ScriptOptions o;
+        o.ramp_frames = 0;
+        o.hold_frames = 15;
+        o.noise.sigma_at_06 = 0.0027;
+        Isometry3 E = Isometry3::Identity();
+        E.linear() = Eigen::AngleAxisd(10.0 * M_PI / 180, Vec3(0.3, -0.4, 1).normalized()).toRotationMatrix();
+        E.translation() = Vec3(0.03, 0.0, 0.0);
+        o.start_error = E;
+        const auto r = sb::testing::RunScript(f, o);
+        int recovered_at = -1;
+        for (size_t k = 0; k < r.rms.size(); ++k)
+          if (r.rms[k] < 0.005) {
+            recovered_at = static_cast<int>(k);
+            break;
+          }
+        std::printf("[figures] %-6s start offset 3 cm + 10 deg: RMS %.1f mm at frame 0, %.2f mm at frame %zu; < 5 mm from frame %d\n",
+                    f.name.c_str(), 1e3 * r.rms[0], 1e3 * r.final_rms, r.rms.size() - 1, recovered_at);
+        CHECK(r.finite);
+        CHECK(recovered_at >= 0);
+        CHECK(recovered_at <= 8);
+        CHECK(r.final_rms < 0.004);
+      }
+    }
+  }
+}
+
+TEST_CASE("Tracker: known gripper nodes are held at the gripper-given positions", "[tracking][tracker]") {
+  const ObjectFixture f = sb::testing::Rope();
+  sb::testing::ScriptOptions o = sb::testing::DefaultScript("rope");
+  o.ramp_frames = 20;
+  o.hold_frames = 5;
+  const lattice::LatticeModel m = lattice::LatticeModel::Build(f.p_u, sb::testing::DefaultOptions(f));
+  // Grippers at the rope ends; their true poses follow the bend map's frame at the end.
+  const double xe = f.p_u.row(0).maxCoeff() - 0.02;
+  auto gripper_pose = [&](int k, double x) {
+    const double a = std::min(1.0, static_cast<double>(k) / o.ramp_frames);
+    const sb::testing::BendTwist phi{a * o.bend, a * o.twist};
+    const Isometry3 X = sb::testing::ObjectPose(o, k);
+    // Local frame of the deformed rope at x: finite-difference the map.
+    const double h = 1e-4;
+    const Vec3 p = phi.Apply(Vec3(x, 0, 0));
+    Mat3 J;
+    J.col(0) = (phi.Apply(Vec3(x + h, 0, 0)) - phi.Apply(Vec3(x - h, 0, 0))) / (2 * h);
+    J.col(1) = (phi.Apply(Vec3(x, h, 0)) - phi.Apply(Vec3(x, -h, 0))) / (2 * h);
+    J.col(2) = (phi.Apply(Vec3(x, 0, h)) - phi.Apply(Vec3(x, 0, -h))) / (2 * h);
+    const Eigen::JacobiSVD<Mat3> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Isometry3 G = Isometry3::Identity();
+    G.linear() = X.linear() * svd.matrixU() * svd.matrixV().transpose();
+    G.translation() = X * p;
+    return G;
+  };
+  TrackerOptions to;
+  Tracker tr(m, to, sb::testing::ObjectPose(o, 0));
+  const Points dense = sb::testing::DenseSurface("rope");
+  const auto cam = sb::testing::DefaultCamera();
+  CameraView view{cam.K(), cam.X_WC()};
+  const std::vector<int> left = tr.NearestNodes(gripper_pose(0, -xe).translation(), 8);
+  const std::vector<int> right = tr.NearestNodes(gripper_pose(0, xe).translation(), 8);
+  CHECK(left.size() == 8);
+  tr.SetKnownNodes(0, left, gripper_pose(0, -xe));
+  tr.SetKnownNodes(1, right, gripper_pose(0, xe));
+  CHECK_THROWS_AS(tr.SetKnownNodes(2, {left[0]}, Isometry3::Identity()), std::invalid_argument);
+  const Points node_offset_G = gripper_pose(0, xe).inverse() * tr.LatticeShape();
+  double rms = 0;
+  for (int k = 1; k <= o.ramp_frames + o.hold_frames; ++k) {
+    const double a = std::min(1.0, static_cast<double>(k) / o.ramp_frames);
+    const sb::testing::BendTwist phi{a * o.bend, a * o.twist};
+    const Isometry3 X = sb::testing::ObjectPose(o, k);
+    const Points dense_W = X * phi.Apply(dense);
+    const PointCloud cloud = cam.Render({&dense_W});
+    const GripperPose g[2] = {{0, gripper_pose(k, -xe)}, {1, gripper_pose(k, xe)}};
+    const TrackResult r = tr.Track(cloud, cam.Centre(), g, &view);
+    CHECK(r.status != TrackStatus::kTrackingLost);
+    for (int n : right) CHECK((tr.LatticeShape().col(n) - g[1].X_WG * node_offset_G.col(n)).norm() < 1e-12);
+    rms = sb::testing::Rms(tr.ObjectShape(), X * phi.Apply(f.p_u));
+  }
+  std::printf("[figures] rope with 2 grippers x 8 known nodes, noise-free: final RMS %.2f mm\n", 1e3 * rms);
+  CHECK(rms < 0.003);
+}
+
+TEST_CASE("Tracker: bad input gives tracking_lost or a clear error, never NaN", "[tracking][tracker]") {
+  const ObjectFixture f = sb::testing::Volume();
+  const lattice::LatticeModel m = lattice::LatticeModel::Build(f.p_u, sb::testing::DefaultOptions(f));
+  const Isometry3 X = sb::testing::SomePose();
+  const Vec3 eye = X * Vec3(0, -0.2, 0.6);
+  Tracker tr(m, TrackerOptions{}, X);
+  const Points s0 = tr.LatticeShape();
+  auto expect_lost = [&](const PointCloud& c, const std::string& why) {
+    const TrackResult r = tr.Track(c, eye);
+    INFO(why << ": " << r.Report());
+    CHECK(r.status == TrackStatus::kTrackingLost);
+    CHECK_FALSE(r.reason.empty());
+    CHECK(tr.LatticeShape().allFinite());
+    CHECK((tr.LatticeShape() - s0).cwiseAbs().maxCoeff() == 0.0);
+    CHECK(tr.ObjectShape().allFinite());
+  };
+  expect_lost(PointCloud{}, "empty");
+  PointCloud nan;
+  nan.width = 424;
+  nan.height = 240;
+  nan.p_W = Points::Constant(3, 424 * 240, std::nan(""));
+  expect_lost(nan, "all NaN");
+  PointCloud far;
+  far.p_W = (X * f.p_u).colwise() + Vec3(2.0, 0, 0);
+  expect_lost(far, "out of view");
+  PointCloud few;
+  few.p_W = (X * f.p_u).leftCols(3);
+  expect_lost(few, "3 points");
+  // Negative control: the same tracker does track a good cloud.
+  PointCloud good;
+  good.p_W = X * f.p_u;
+  CHECK(tr.Track(good, eye).status != TrackStatus::kTrackingLost);
+  // Non-finite camera centre: a caller error.
+  CHECK_THROWS_AS(tr.Track(good, Vec3::Constant(std::nan(""))), std::invalid_argument);
+  // Degenerate p^u and bad lattice sizes: the build refuses with a clear message.
+  Points line(3, 30);
+  for (int j = 0; j < 30; ++j) line.col(j) = Vec3(0.01 * j, 0, 0);
+  CHECK_THROWS_WITH(lattice::LatticeModel::Build(line, {}), Catch::Contains("colinear"));
+  lattice::LatticeOptions lo;
+  lo.nodes = {15, 1, 3};
+  CHECK_THROWS_WITH(lattice::LatticeModel::Build(f.p_u, lo), Catch::Contains("lattice.nodes[1] = 1"));
+  // Bad tracker options name the field.
+  TrackerOptions bad;
+  bad.filter.voxel = -1;
+  CHECK_THROWS_WITH(Tracker(m, bad, X), Catch::Contains("tracker.filter.voxel = -1"));
+  bad = {};
+  bad.icp.max_distance = 0;
+  CHECK_THROWS_WITH(Tracker(m, bad, X), Catch::Contains("tracker.icp.max_distance = 0"));
+}

@@ -1,0 +1,99 @@
+#pragma once
+/// A scripted tracking episode on synthetic data: a fixture is deformed by a ramped
+/// bend/twist while it moves rigidly, rendered by the synthetic camera, and tracked; the
+/// error is p^c against the true positions of the same rest points.
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "object_fixtures.h"
+#include "softbench/tracking/tracker.h"
+#include "synthetic_scene.h"
+
+namespace sb::testing {
+
+struct ScriptOptions {
+  double bend = 0.0, twist = 0.0;   ///< final deformation (BendTwist units)
+  int ramp_frames = 40;             ///< frames to ramp the deformation
+  int hold_frames = 10;             ///< frames at the final shape
+  Vec3 drift_per_frame = Vec3::Zero();   ///< rigid translation per frame [m]
+  double spin_per_frame = 0.0;           ///< rigid rotation per frame about the camera-facing axis [rad]
+  SensorNoise noise;
+  uint32_t seed = 1;
+  Isometry3 start_error = Isometry3::Identity();  ///< tracker starts at start_error · true pose
+  bool occluder = false;            ///< a 4 cm gripper-like box between camera and one end
+  tracking::TrackerOptions tracker;
+};
+
+struct ScriptResult {
+  std::vector<double> rms;          ///< per frame [m]
+  std::vector<tracking::TrackStatus> status;
+  std::vector<double> ms;           ///< per-frame tracking time [ms]
+  double final_rms = 0.0;
+  int lost_frames = 0;
+  bool finite = true;
+  std::string last_report;
+};
+
+/// The object's pose at frame k: yawed 20° in W, drifting.
+inline Isometry3 ObjectPose(const ScriptOptions& o, int k) {
+  Isometry3 X = Isometry3::Identity();
+  X.linear() = Eigen::AngleAxisd(20.0 * M_PI / 180 + k * o.spin_per_frame, Vec3::UnitZ()).toRotationMatrix();
+  X.translation() = k * o.drift_per_frame;
+  return X;
+}
+
+inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
+                              const std::function<void(int, tracking::Tracker&)>& per_frame = {}) {
+  const lattice::LatticeModel model = lattice::LatticeModel::Build(f.p_u, DefaultOptions(f));
+  const Points dense = DenseSurface(f.name);
+  const SyntheticCamera cam = DefaultCamera();
+  tracking::Tracker tracker(model, o.tracker, o.start_error * ObjectPose(o, 0));
+  tracking::CameraView view{cam.K(), cam.X_WC()};
+  ScriptResult res;
+  const int frames = o.ramp_frames + o.hold_frames;
+  Occluder occ;
+  Points occ_pts;
+  for (int k = 0; k <= frames; ++k) {
+    const double a = std::min(1.0, static_cast<double>(k) / std::max(1, o.ramp_frames));
+    const BendTwist phi{a * o.bend, a * o.twist};
+    const Isometry3 X = ObjectPose(o, k);
+    const Points dense_W = X * phi.Apply(dense);
+    const Points truth = X * phi.Apply(f.p_u);
+    std::vector<const Points*> surfaces = {&dense_W};
+    if (o.occluder) {
+      // Over the +x end of the object, 4 cm towards the camera.
+      const Vec3 end = X * phi.Apply(Vec3(f.p_u.row(0).maxCoeff() - 0.03, 0, 0));
+      const Vec3 towards = (cam.Centre() - end).normalized() * 0.06;
+      occ.min = end + towards - Vec3::Constant(0.02);
+      occ.max = end + towards + Vec3::Constant(0.02);
+      occ_pts = occ.Samples();
+      surfaces.push_back(&occ_pts);
+    }
+    const PointCloud cloud = cam.Render(surfaces, o.noise, o.seed * 7919u + k);
+    if (per_frame) per_frame(k, tracker);
+    const tracking::TrackResult r = tracker.Track(cloud, cam.Centre(), {}, &view);
+    res.status.push_back(r.status);
+    res.ms.push_back(r.ms.total);
+    res.lost_frames += r.status == tracking::TrackStatus::kTrackingLost || r.status == tracking::TrackStatus::kSolveFailed;
+    res.finite = res.finite && tracker.LatticeShape().allFinite();
+    res.rms.push_back(Rms(tracker.ObjectShape(), truth));
+    res.last_report = r.Report();
+  }
+  res.final_rms = res.rms.back();
+  return res;
+}
+
+/// Paper-default-ish deformation per object type.
+inline ScriptOptions DefaultScript(const std::string& name) {
+  ScriptOptions o;
+  if (name == "rope") o.bend = 2.0, o.twist = 1.0;        // 80° bend, 40° twist end to end
+  else if (name == "sheet") o.bend = 3.0, o.twist = 1.5;  // 51° bend, 25° twist
+  else o.bend = 2.0, o.twist = 2.0;                       // 23° bend, 23° twist
+  o.drift_per_frame = Vec3(0.0005, 0.0003, 0.0);
+  o.spin_per_frame = 0.002;
+  return o;
+}
+
+}  // namespace sb::testing
