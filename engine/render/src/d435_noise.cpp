@@ -11,7 +11,7 @@
 namespace sb::render {
 namespace {
 // Random stream ids (part of the determinism contract: changing them changes every output).
-constexpr std::uint64_t kStreamStatic = 1, kStreamFrame = 2, kStreamMisc = 3, kStreamJitter = 4;
+constexpr std::uint64_t kStreamStatic = 1, kStreamFrame = 2, kStreamMisc = 3, kStreamJitter = 4, kStreamDropout = 5;
 constexpr std::uint64_t kStaticFrame = ~0ULL;  // the static pattern does not depend on the frame
 constexpr double kTan2Cap = 100.0;             // notes §1.8: tan²θ capped at 100 (θ ≈ 84°)
 }  // namespace
@@ -140,7 +140,7 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
   const double cs = std::cos(o.grazing_start_deg * std::numbers::pi / 180);
   const float cos2_start = static_cast<float>(cs * cs);
   const double th0 = o.grazing_start_deg * std::numbers::pi / 180, th1 = o.grazing_end_deg * std::numbers::pi / 180;
-  const float dropout = static_cast<float>(o.dropout), edge_drop = static_cast<float>(o.edge_dropout);
+  const float edge_drop = static_cast<float>(o.edge_dropout);
   const float thr = static_cast<float>(o.edge_threshold);
   const bool fit = o.axial_model == AxialModel::kMeasuredFit;
   const float sd0 = static_cast<float>(o.subpixel_rms), c0 = static_cast<float>(o.fit_c0),
@@ -150,6 +150,20 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
   const float zmin = static_cast<float>(o.min_range), zmax = static_cast<float>(o.max_range);
   const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy), cx = static_cast<float>(K.cx),
               cy = static_cast<float>(K.cy);
+  // Random dropout by geometric skipping: the gap to the next dropped pixel (in raster order,
+  // over all pixels) is Geometric(p), so one hash per dropped pixel instead of one per pixel.
+  // Event j uses counter j of its own stream: still a pure function of (seed, frame).
+  const std::uint64_t key_drop = detail::StreamKey(seed, frame, kStreamDropout);
+  const double log1mp = o.dropout > 0 && o.dropout < 1 ? std::log1p(-o.dropout) : 0;
+  std::uint64_t drop_event = 0;
+  auto NextDropout = [&](std::size_t from) -> std::size_t {
+    if (!(o.dropout > 0)) return std::numeric_limits<std::size_t>::max();
+    if (o.dropout >= 1) return from + 1;
+    const double u = (static_cast<double>(detail::Hash(key_drop, drop_event++) >> 11) + 1.0) * (1.0 / 9007199254740993.0);
+    const double gap = std::floor(std::log(u) / log1mp);  // ≥ 0; P(gap = g) = (1 − p)^g p
+    return gap >= static_cast<double>(N) ? std::numeric_limits<std::size_t>::max() : from + 1 + static_cast<std::size_t>(gap);
+  };
+  std::size_t next_drop = NextDropout(static_cast<std::size_t>(-1));  // first pixel index: 0 + gap
   // Options as locals: lets the compiler keep them in registers across the stores below.
   const bool left_band = o.left_band, shadows = o.occlusion_shadows, edges = o.edge_effects,
              grazing = o.grazing_dropout;
@@ -182,6 +196,8 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
     for (int u = 0; u < W; ++u) {
       const std::size_t k = row + u;
       const float Z = zr[u];
+      const bool dropped = k == next_drop;  // advanced for every pixel, valid or not
+      if (dropped) next_drop = NextDropout(k);
       float out = 0;
       std::size_t src = k;  // pixel whose surface is reported (moves with edge jitter)
       do {
@@ -189,8 +205,7 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
         const float iz = ir[u];
         if (left_band && static_cast<float>(u) < fB * iz) break;
         if (shadows && shadow[u]) break;
-        const std::uint64_t hm = detail::Hash(key_misc, k);
-        if (dropout > 0.f && detail::Uniform24(hm) < dropout) break;
+        if (dropped) break;
         // 4-neighbours; outside the image counts as "same depth" (not an edge).
         const float zl = u > 0 ? zr[u - 1] : Z, zrr = u + 1 < W ? zr[u + 1] : Z;
         const float zu = v > 0 ? zr[u - static_cast<std::ptrdiff_t>(W)] : Z;
@@ -200,7 +215,7 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
                                               std::abs(zu - Z) <= thr && std::abs(zd - Z) <= thr);
         float Zs = Z, izs = iz;
         if (edge) {
-          if (static_cast<float>((hm >> 16) & 0xffffff) * (1.0f / 16777216.0f) < edge_drop) break;
+          if (detail::Uniform24(detail::Hash(key_misc, k)) < edge_drop) break;
           if (jitter > 0) {
             double n1, n2;
             detail::BoxMuller(detail::Hash(key_jit, k), &n1, &n2);
@@ -234,7 +249,7 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
             if (iz * iz < cos2_start * den) {
               const double c = std::sqrt(double(iz) * iz / den);
               const double p = (std::acos(std::min(1.0, c)) - th0) / (th1 - th0);
-              if (static_cast<double>(hm & 0xffff) * (1.0 / 65536.0) < p) break;
+              if (static_cast<double>(detail::Hash(key_misc, k) & 0xffffff) * (1.0 / 16777216.0) < p) break;
             }
           }
         }
