@@ -12,6 +12,12 @@
 /// Determinism: every random number is a counter-based hash of (seed, frame, pixel, stream),
 /// so the output is a pure function of (clean image, K, options, seed, frame) on any platform
 /// (no std::*_distribution). n_static depends on the seed only (fixed-pattern noise).
+/// The dense normal fields are Irwin–Hall sums (4 uniforms, unit variance, |n| ≤ 3.46) — with
+/// the 25-tap correlation blur the result is Gaussian to the eye; exact Box–Muller is used for
+/// the sparse edge jitter.
+///
+/// Cost (thread CPU, median, render_bench scene, one core): 1.3 ms at 424×240, 5.0 ms at
+/// 848×480, about half of it the per-frame noise field and the normal estimate.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -43,7 +49,8 @@ struct NoiseOptions {
   double slant_gain = 0.3;        ///< k in σ_d·(1 + k·tan²θ), θ = normal vs optical axis, tan² ≤ 100 (to calibrate)
 
   // --- invalid pixels
-  bool grazing_dropout = true;    ///< p rises linearly from 0 at start to 1 at end, angle normal vs ray
+  bool grazing_dropout = true;    ///< p rises linearly from 0 at start to 1 at end; angle between the
+                                  ///< surface normal (from the depth gradient) and the pixel's ray
   double grazing_start_deg = 65;  ///< [deg]
   double grazing_end_deg = 85;    ///< [deg]
   bool left_band = true;          ///< u < f·B/Z → 0: left-imager pixels the right imager cannot see (datasheet)
@@ -52,7 +59,8 @@ struct NoiseOptions {
   double edge_threshold = 0.02;   ///< [m]
   double edge_dropout = 0.25;     ///< probability an edge pixel is dropped [-]
   double edge_jitter_px = 0.5;    ///< lateral noise: an edge pixel samples depth at a pixel offset
-                                  ///< N(0, σ) in u and v (nearest) [px]; 0 = off
+                                  ///< N(0, σ) in u and v (nearest) [px]; 0 = off. Lateral noise is
+                                  ///< only modelled at edges: on smooth surfaces it is axial noise.
   double dropout = 0.005;         ///< random dropout probability everywhere [-] (datasheet fill ≥ 99 %)
 
   // --- range and output format

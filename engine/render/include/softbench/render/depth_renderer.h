@@ -2,7 +2,9 @@
 /// Offscreen metric depth renderer (OSMesa / llvmpipe, no display needed).
 ///
 /// Writes exact linear eye-space Z (interpolated camera-frame z into an R32F colour attachment,
-/// not a linearised depth buffer): error < 1e-6 m against analytic geometry. Back faces are
+/// not a linearised depth buffer): error ~1e-6 m against analytic geometry (measured: 1.2e-6 m
+/// on a tilted 3 m plane at 1.2 m). Vertices and poses go to GL as float32: a huge triangle
+/// (a 20 m table quad) gives ~1e-5 m; tessellate big planes (MakePlane nx, ny) if that matters. Back faces are
 /// drawn (cloth is two-sided, no culling). Uses the pinhole model of sb::CameraIntrinsics with
 /// the +0.5 pixel-centre offset folded into the GL projection.
 ///
