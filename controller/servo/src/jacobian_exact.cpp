@@ -1,5 +1,5 @@
-// "exact" and "laplacian" Jacobians: J_rg = −H_rr⁻¹ H_rg on the fixed two-ring pattern of
-// ArapHessian, r = servoed ∪ free (servoed first, so J_sg is the top 3 n_s rows).
+// "exact" Jacobian: J_rg = −H_rr⁻¹ H_rg on the fixed two-ring pattern of ArapHessian,
+// r = servoed ∪ free (servoed first, so J_sg is the top 3 n_s rows); and "laplacian".
 // The symbolic analysis of H_rr is done once per instance (the pattern depends only on the
 // model and the partition); each Compute() only refactors numerically.
 #include <Eigen/SparseCholesky>
@@ -16,10 +16,38 @@ namespace sb::servo {
 
 namespace {
 
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// X = H_rr⁻¹ B with the LDLᵀ factors of `ldlt`, all right-hand sides at once. Eigen's
+// SimplicialLDLT::solve walks the sparse factor once per RHS column; here each factor entry
+// updates a contiguous row of all k RHS (row-major), which is several times faster for the
+// 12–96 RHS of a Jacobian.
+Eigen::MatrixXd SolveMany(const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>& ldlt, const Eigen::MatrixXd& B) {
+  RowMajorMatrix Y = ldlt.permutationP() * B;
+  const Eigen::SparseMatrix<double>& L = ldlt.matrixL().nestedExpression();
+  const int n = static_cast<int>(L.cols());
+  const int* outer = L.outerIndexPtr();
+  const int* inner = L.innerIndexPtr();
+  const double* val = L.valuePtr();
+  for (int j = 0; j < n; ++j) {  // L y = b, unit lower (CSC: column j scatters into rows i > j)
+    const auto yj = Y.row(j);
+    for (int p = outer[j]; p < outer[j + 1]; ++p)
+      if (inner[p] > j) Y.row(inner[p]).noalias() -= val[p] * yj;
+  }
+  const Eigen::VectorXd& D = ldlt.vectorD();
+  for (int j = 0; j < n; ++j) Y.row(j) /= D(j);
+  for (int j = n - 1; j >= 0; --j) {  // Lᵀ x = y: row j of Lᵀ is column j of L
+    auto yj = Y.row(j);
+    for (int p = outer[j]; p < outer[j + 1]; ++p)
+      if (inner[p] > j) yj.noalias() -= val[p] * Y.row(inner[p]);
+  }
+  return ldlt.permutationPinv() * Eigen::MatrixXd(Y);
+}
+
 class HessianJacobian final : public JacobianProvider {
  public:
-  HessianJacobian(const lattice::LatticeModel& model, const NodePartition& p, bool frozen, ExactJacobianOptions o)
-      : model_(&model), p_(p), frozen_(frozen), opt_(o), hess_(model) {
+  HessianJacobian(const lattice::LatticeModel& model, const NodePartition& p, ExactJacobianOptions o)
+      : model_(&model), p_(p), opt_(o), hess_(model) {
     const int nl = model.NumNodes();
     std::vector<int> rslot(nl, -1), gslot(nl, -1);
     int nr = 0;
@@ -57,24 +85,20 @@ class HessianJacobian final : public JacobianProvider {
     for (int c = 0; c < n; ++c) H_rr_.outerIndexPtr()[c + 1] += H_rr_.outerIndexPtr()[c];
     // Structural diagonal guarantees a valid symbolic analysis even where values vanish.
     ldlt_.analyzePattern(H_rr_);
-    if (frozen_) {
-      hess_.AssembleLaplacian();
-      frozen_ok_ = Factor();
-    }
   }
 
-  std::string Name() const override { return frozen_ ? "laplacian" : "exact"; }
+  std::string Name() const override { return "exact"; }
 
   JacobianResult Compute(const JacobianInput& in) override {
     const auto t0 = std::chrono::steady_clock::now();
     JacobianResult res;
-    const Points& s = CheckInput(in, *model_, p_, frozen_ ? nullptr : &R_);
+    const Points& s = CheckInput(in, *model_, p_, &R_);
     const std::vector<Vec3> origins = GripperOrigins(in, p_);
     const int ns = static_cast<int>(p_.servoed.size());
     if (!s.allFinite()) {
       res.status = JacobianStatus::kNonFinite;
     } else {
-      bool ok = frozen_ ? frozen_ok_ : (hess_.Assemble(s, R_) && Factor());
+      const bool ok = hess_.Assemble(s, R_) && Factor();
       if (!ok) {
         res.status = JacobianStatus::kSingular;
       } else {
@@ -82,12 +106,12 @@ class HessianJacobian final : public JacobianProvider {
         Eigen::MatrixXd H_rg = Eigen::MatrixXd::Zero(3 * nr_, 3 * ng_);
         const double* v = hess_.H().valuePtr();
         for (const auto& [r, c, src] : rg_) H_rg(r, c) = v[src];
-        if (opt_.compute_jsg || frozen_) {
-          const Eigen::MatrixXd X = ldlt_.solve(H_rg);
+        if (opt_.compute_jsg) {
+          const Eigen::MatrixXd X = SolveMany(ldlt_, H_rg);
           res.J_sg = -X.topRows(3 * ns);
           res.J_sp = res.J_sg * G;
         } else {
-          const Eigen::MatrixXd X = ldlt_.solve(H_rg * G);
+          const Eigen::MatrixXd X = SolveMany(ldlt_, H_rg * G);
           res.J_sp = -X.topRows(3 * ns);
         }
       }
@@ -116,7 +140,6 @@ class HessianJacobian final : public JacobianProvider {
 
   const lattice::LatticeModel* model_;
   NodePartition p_;
-  bool frozen_;
   ExactJacobianOptions opt_;
   ArapHessian hess_;
   int nr_ = 0, ng_ = 0;
@@ -125,7 +148,64 @@ class HessianJacobian final : public JacobianProvider {
   std::vector<std::tuple<int, int, int>> rg_;  // (row in r, col in g, src)
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
   lattice::Rotations R_;
-  bool frozen_ok_ = false;
+};
+
+// Rotations frozen: H = L ⊗ I is constant and coordinate-separable, so the scalar
+// J = −L_rr⁻¹ L_rg (n_r × n_g) is computed once and J_sg = J_s ⊗ I₃.
+class LaplacianJacobian final : public JacobianProvider {
+ public:
+  LaplacianJacobian(const lattice::LatticeModel& model, const NodePartition& p) : model_(&model), p_(p) {
+    const int nl = model.NumNodes();
+    std::vector<int> rslot(nl, -1), gslot(nl, -1);
+    int nr = 0, ng = 0;
+    for (int n : p_.servoed) rslot[n] = nr++;
+    for (int n : p_.free) rslot[n] = nr++;
+    for (int n : p_.AllGripped()) gslot[n] = ng++;
+    std::vector<Eigen::Triplet<double>> trr;
+    Eigen::MatrixXd L_rg = Eigen::MatrixXd::Zero(nr, ng);
+    const Eigen::SparseMatrix<double>& L = model.Laplacian();
+    for (int c = 0; c < L.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(L, c); it; ++it) {
+        const int r = rslot[it.row()];
+        if (r < 0) continue;
+        if (rslot[c] >= 0) trr.emplace_back(r, rslot[c], it.value());
+        else L_rg(r, gslot[c]) = it.value();
+      }
+    Eigen::SparseMatrix<double> L_rr(nr, nr);
+    L_rr.setFromTriplets(trr.begin(), trr.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(L_rr);
+    const int ns = static_cast<int>(p_.servoed.size());
+    J_sg_ = Eigen::MatrixXd::Zero(3 * ns, 3 * ng);
+    ok_ = ldlt.info() == Eigen::Success;
+    if (ok_) {
+      const Eigen::MatrixXd X = -ldlt.solve(L_rg);
+      for (int a = 0; a < ns; ++a)
+        for (int b = 0; b < ng; ++b) J_sg_.block<3, 3>(3 * a, 3 * b) = X(a, b) * Mat3::Identity();
+      ok_ = J_sg_.allFinite();
+    }
+  }
+  std::string Name() const override { return "laplacian"; }
+  JacobianResult Compute(const JacobianInput& in) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    JacobianResult res;
+    const Points& s = CheckInput(in, *model_, p_, nullptr);
+    const std::vector<Vec3> origins = GripperOrigins(in, p_);
+    res.J_sg = J_sg_;
+    if (!s.allFinite()) res.status = JacobianStatus::kNonFinite;
+    else if (!ok_) res.status = JacobianStatus::kSingular;
+    res.J_sp = res.status == JacobianStatus::kOk ? Eigen::MatrixXd(J_sg_ * GraspMatrix(p_, s, origins))
+                                                 : Eigen::MatrixXd::Zero(J_sg_.rows(), 6 * p_.NumGrippers());
+    if (res.status != JacobianStatus::kOk) res.J_sg.setZero();
+    FinishJacobian(&res);
+    res.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
+
+ private:
+  const lattice::LatticeModel* model_;
+  NodePartition p_;
+  Eigen::MatrixXd J_sg_;
+  bool ok_ = false;
 };
 
 }  // namespace
@@ -133,11 +213,11 @@ class HessianJacobian final : public JacobianProvider {
 std::unique_ptr<JacobianProvider> MakeExactJacobian(const lattice::LatticeModel& model, const NodePartition& p,
                                                     const ExactJacobianOptions& o) {
   o.Validate();
-  return std::make_unique<HessianJacobian>(model, p, false, o);
+  return std::make_unique<HessianJacobian>(model, p, o);
 }
 
 std::unique_ptr<JacobianProvider> MakeLaplacianJacobian(const lattice::LatticeModel& model, const NodePartition& p) {
-  return std::make_unique<HessianJacobian>(model, p, true, ExactJacobianOptions{});
+  return std::make_unique<LaplacianJacobian>(model, p);
 }
 
 }  // namespace sb::servo
