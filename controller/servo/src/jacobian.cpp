@@ -2,6 +2,7 @@
 #include "softbench/servo/jacobian.h"
 
 #include <Eigen/SVD>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -88,6 +89,61 @@ const Points& CheckInput(const JacobianInput& in, const lattice::LatticeModel& m
     }
   }
   return *in.s;
+}
+
+namespace {
+
+class FunctionJacobian final : public JacobianProvider {
+ public:
+  FunctionJacobian(std::string name, JacobianFunction fn) : name_(std::move(name)), fn_(std::move(fn)) {}
+  std::string Name() const override { return name_; }
+  JacobianResult Compute(const JacobianInput& in) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    JacobianResult r = fn_(in);
+    FinishJacobian(&r);
+    r.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+
+ private:
+  std::string name_;
+  JacobianFunction fn_;
+};
+
+}  // namespace
+
+std::unique_ptr<JacobianProvider> MakeFunctionJacobian(std::string name, JacobianFunction fn) {
+  if (!fn) InvalidArgument("servo.jacobian." + name, "empty function", "must be callable");
+  return std::make_unique<FunctionJacobian>(std::move(name), std::move(fn));
+}
+
+JacobianResult GripperFiniteDifferences(const std::vector<Isometry3>& X_WG, int num_servoed, double step,
+                                        double rot_step, const MeasureServoed& measure) {
+  if (!(step > 0.0)) InvalidArgument("servo.jacobian.fd.step", step, "must be > 0");
+  if (!(rot_step > 0.0)) InvalidArgument("servo.jacobian.fd.rot_step", rot_step, "must be > 0");
+  const int m = static_cast<int>(X_WG.size());
+  JacobianResult r;
+  r.J_sp = Eigen::MatrixXd::Zero(3 * num_servoed, 6 * m);
+  for (int l = 0; l < m; ++l) {
+    for (int d = 0; d < 6; ++d) {
+      const double h = d < 3 ? step : rot_step;
+      Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
+      e(d) = 1.0;
+      std::vector<Isometry3> Xp = X_WG, Xm = X_WG;
+      Xp[l] = IntegrateTwist(X_WG[l], Twist::FromVector(e), h);
+      Xm[l] = IntegrateTwist(X_WG[l], Twist::FromVector(e), -h);
+      const Points sp = measure(Xp), sm = measure(Xm);
+      if (sp.cols() != num_servoed || sm.cols() != num_servoed)
+        InvalidArgument("servo.jacobian.fd.measure.cols", sp.cols(), "must equal num_servoed " + std::to_string(num_servoed));
+      const Points diff = (sp - sm) / (2 * h);
+      r.J_sp.col(6 * l + d) = Eigen::Map<const Eigen::VectorXd>(diff.data(), diff.size());
+    }
+  }
+  if (!r.J_sp.allFinite()) {
+    r.status = JacobianStatus::kNonFinite;
+    r.J_sp.setZero();
+  }
+  return r;
 }
 
 namespace {

@@ -93,3 +93,45 @@ TEST_CASE("Partition helpers: nearest nodes, sections, surface; full servoing ha
   CHECK(part.free.size() == static_cast<size_t>(m.NumNodes() - 16 - 54));
   CHECK(JacobianNames().size() >= 5);
 }
+
+TEST_CASE("External providers: function hook, registry, gripper finite differences on SE(3)", "[jacobian]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const Equilibrium eq = MakeEquilibrium(m, sc, Deform::kBent, 0.4);
+  const NodePartition p = MakePartition(m, sc.gripped, {}, true);
+  // A stand-in for the bench's "sim": the ARAP solve measured through the generic hook.
+  const std::vector<int> fixed = p.AllGripped();
+  auto solver = std::make_shared<lattice::ArapSolver>(m, fixed);
+  RegisterJacobian("arap-fd", [solver, fixed](const lattice::LatticeModel& model, const NodePartition& part,
+                                              const JacobianOptions&) {
+    return MakeFunctionJacobian("arap-fd", [&model, part, solver, fixed](const JacobianInput& in) {
+      // Gripped nodes ride with their gripper, relative to the input poses.
+      return GripperFiniteDifferences(in.X_WG, static_cast<int>(part.servoed.size()), 1e-5, 1e-4,
+                                      [&](const std::vector<Isometry3>& X) {
+                                        Points pos(3, fixed.size());
+                                        int k = 0;
+                                        for (int l = 0; l < part.NumGrippers(); ++l) {
+                                          const Isometry3 T = X[l] * in.X_WG[l].inverse();
+                                          for (int n : part.gripped[l]) pos.col(k++) = T * Vec3(in.s->col(n));
+                                        }
+                                        Points s = *in.s;
+                                        lattice::ArapSolveOptions o{20000, 1e-13};
+                                        solver->Solve(pos, &s, nullptr, o);
+                                        Points out(3, part.servoed.size());
+                                        for (size_t a = 0; a < part.servoed.size(); ++a) out.col(a) = s.col(part.servoed[a]);
+                                        return out;
+                                      });
+    });
+  });
+  auto J = MakeJacobian("arap-fd", m, p);
+  JacobianInput in;
+  in.s = &eq.s;
+  in.R = &eq.R;
+  in.X_WG = eq.X_WG;
+  const JacobianResult fd = J->Compute(in);
+  REQUIRE(fd.status == JacobianStatus::kOk);
+  CHECK(fd.cost_ms > 0.0);
+  const JacobianResult ex = MakeJacobian("exact", m, p)->Compute(in);
+  CHECK(RelErr(ex.J_sp, fd.J_sp) < 1e-5);
+  CHECK(RelErr(MakeJacobian("laplacian", m, p)->Compute(in).J_sp, fd.J_sp) > 1e-2);  // negative control
+}

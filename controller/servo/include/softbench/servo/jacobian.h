@@ -112,6 +112,23 @@ std::unique_ptr<JacobianProvider> MakeJacobian(const std::string& name, const la
                                                const NodePartition& p, const JacobianOptions& o = {});
 std::vector<std::string> JacobianNames();
 
+// ---- hooks for Jacobians computed outside the controller (the bench's "sim") ----
+
+/// Wraps a callable as a provider (cost and conditioning are filled in around the call).
+using JacobianFunction = std::function<JacobianResult(const JacobianInput&)>;
+std::unique_ptr<JacobianProvider> MakeFunctionJacobian(std::string name, JacobianFunction fn);
+
+/// Settled servoed-node positions (3 × n_s, servoed order) for the given gripper poses; the
+/// caller does whatever it takes (e.g. perturb a copy of the Bullet world and settle).
+using MeasureServoed = std::function<Points(const std::vector<Isometry3>& X_WG)>;
+
+/// J_sp by central differences per gripper DOF on SE(3): each gripper's pose is moved by
+/// IntegrateTwist with a unit twist along one DOF for ±step (linear, [m]) or ±rot_step
+/// (angular, [rad]), all other grippers held. 12·m calls of `measure`. Non-finite
+/// measurements give status kNonFinite (and a zero matrix).
+JacobianResult GripperFiniteDifferences(const std::vector<Isometry3>& X_WG, int num_servoed, double step,
+                                        double rot_step, const MeasureServoed& measure);
+
 // ---- helpers shared by the variants (and useful to providers outside this module) ----
 
 /// Fills sigma_min/max of J_sp and sets kNonFinite / kSingular (sigma_min <= 1e-10·sigma_max
