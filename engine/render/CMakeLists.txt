@@ -16,5 +16,6 @@ add_library(softbench::render ALIAS softbench_render)
 target_include_directories(softbench_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(softbench_render PUBLIC softbench::common PRIVATE softbench::osmesa softbench::pcl softbench::stb)
 softbench_target_defaults(softbench_render)
-# The noise pass is the camera's hottest CPU loop: -O3 (full vectoriser) for this one TU only.
-set_source_files_properties(src/d435_noise.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+# The noise pass is the camera's hottest CPU loop: -O3 (full vectoriser) for this one TU only,
+# and -fno-trapping-math so GCC may if-convert its selects (we never enable FP exceptions).
+set_source_files_properties(src/d435_noise.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

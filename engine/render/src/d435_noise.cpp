@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <type_traits>
 
 #include "counter_rng.h"
 #include "softbench/common/check.h"
@@ -96,6 +97,64 @@ void D435Noise::MakeField(std::uint64_t key, int w, int h, std::vector<float>* o
   }
 }
 
+namespace {
+
+// Per-row constants of pass 1.
+struct RowParams {
+  float fB, thr, fx, fy, cx, inv_fx, dv, rv, hv, tan2_cap, cos2_start, slant_k;
+  float fit_w, c0, c2, z0, sd0, scale, zmin, zmax, q, inv_q, wa, wf;
+};
+constexpr std::int32_t kEdge = 1, kGraze = 2;
+
+// Pass 1 of the noise (vectorised by GCC -O3 -fno-trapping-math with SSE2: plain loads, selects,
+// no calls; loop-invariant choices are template parameters, else GCC sees control flow): for
+// pixels [u0, u1) of one row, the noisy Z of a smooth surface with slant-scaled σ, and the
+// edge / grazing-candidate flags. hu = 0.5 for central differences (1 at the image border,
+// where the missing neighbour is replaced by the pixel itself).
+// For a plane n·p = h, 1/Z is affine in (u, v): ∂(1/Z)/∂u = n_x/(f_x h), ∂(1/Z)/∂v = n_y/(f_y h),
+// so the normal (up to scale) is (f_x g_u, f_y g_v, 1/Z − (u−c_x) g_u − (v−c_y) g_v), n·ray = 1/Z.
+template <bool kAxial, bool kQuant>
+void SmoothRow(const RowParams& P, int u0, int u1, const float* __restrict zl_, const float* __restrict zc,
+               const float* __restrict zr_, const float* __restrict zu_, const float* __restrict zd_,
+               const float* __restrict il_, const float* __restrict ic, const float* __restrict ir_,
+               const float* __restrict iu_, const float* __restrict id_, const float* __restrict S,
+               const float* __restrict F, float hu, float* __restrict out_z, std::int32_t* __restrict out_f) {
+  const float fB = P.fB, thr = P.thr, fx = P.fx, fy = P.fy, cx = P.cx, inv_fx = P.inv_fx, dv = P.dv, rv = P.rv,
+              hv = P.hv, cap = P.tan2_cap, cos2s = P.cos2_start, sk = P.slant_k, fit_w = P.fit_w, c0 = P.c0,
+              c2 = P.c2, z0 = P.z0, sd0 = P.sd0, scale = P.scale, zmin = P.zmin, zmax = P.zmax, q = P.q,
+              inv_q = P.inv_q, wa = P.wa, wf = P.wf;
+  for (int u = u0; u < u1; ++u) {
+    const float Z = zc[u], iz = ic[u], zl = zl_[u], zr = zr_[u], zu = zu_[u], zd = zd_[u];
+    // Bitwise & (not &&): no short-circuit control flow.
+    const bool smooth = (zl > 0.f) & (zr > 0.f) & (zu > 0.f) & (zd > 0.f) & (std::abs(zl - Z) <= thr) &
+                        (std::abs(zr - Z) <= thr) & (std::abs(zu - Z) <= thr) & (std::abs(zd - Z) <= thr);
+    const float gu = (ir_[u] - il_[u]) * hu, gv = (id_[u] - iu_[u]) * hv;
+    const float du = static_cast<float>(u) - cx;
+    const float nx = fx * gu, ny = fy * gv, nz = iz - du * gu - dv * gv;
+    const float t2 = nx * nx + ny * ny, nz2 = nz * nz;
+    const float ratio = t2 / nz2;                          // tan²θ, normal vs optical axis
+    const float tan2 = nz2 * cap > t2 ? ratio : cap;       // NaN / inf → the cap
+    const float ru = du * inv_fx;
+    const bool graze = iz * iz < cos2s * (t2 + nz2) * (ru * ru + rv * rv + 1.f);  // cos² < cos²(start)
+    const float sd = (fit_w * ((c0 + c2 * (Z - z0) * (Z - z0)) * fB * iz * iz) + (1.f - fit_w) * sd0) * (1.f + sk * tan2);
+    float Zm = Z;
+    bool ok = true;
+    if constexpr (kAxial) {
+      const float dm = fB * iz + sd * (wa * S[u] + wf * F[u]);
+      Zm = fB / dm;
+      ok = dm > 0.f;
+    }
+    Zm *= scale;
+    ok = ok & (Zm <= zmax);
+    Zm = ok ? Zm : 0.f;  // keeps Zm / q far below 2^31 for the rounding
+    if constexpr (kQuant) Zm = static_cast<float>(static_cast<std::int32_t>(Zm * inv_q + 0.5f)) * q;  // floor, Zm ≥ 0
+    out_z[u] = (ok & (Zm >= zmin) & (Zm <= zmax)) ? Zm : 0.f;
+    out_f[u] = static_cast<std::int32_t>(!smooth) * kEdge | static_cast<std::int32_t>(graze) * kGraze;
+  }
+}
+
+}  // namespace
+
 void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::uint64_t seed, std::uint64_t frame,
                       DepthImage* noisy) {
   SB_CHECK(noisy != nullptr && noisy != &clean);
@@ -125,7 +184,11 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
     static_h_ = H;
   }
   if (use_frame) MakeField(detail::StreamKey(seed, frame, kStreamFrame), W, H, &frame_field_);
-  const float wa = static_cast<float>(std::sqrt(a)), wf = static_cast<float>(std::sqrt(1 - a));
+  // Branch-free combination n = wa·S + wf·F: an absent field aliases the other with weight 0.
+  const float wa = use_static ? static_cast<float>(std::sqrt(a)) : 0.f;
+  const float wf = use_frame ? static_cast<float>(std::sqrt(1 - a)) : 0.f;
+  const float* S = use_static ? static_field_.data() : use_frame ? frame_field_.data() : nullptr;
+  const float* F = use_frame ? frame_field_.data() : S;
   const std::uint64_t key_misc = detail::StreamKey(seed, frame, kStreamMisc);
   const std::uint64_t key_jit = detail::StreamKey(seed, frame, kStreamJitter);
 
@@ -135,13 +198,12 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
   for (std::size_t k = 0; k < N; ++k) inv_[k] = Zc[k] > 0.f ? 1.f / Zc[k] : 0.f;
   const float* I = inv_.data();
 
-  const bool need_normal = o.slant_gain > 0 || o.grazing_dropout;
   const float slant_k = static_cast<float>(o.slant_gain), tan2_cap = static_cast<float>(kTan2Cap);
   const double cs = std::cos(o.grazing_start_deg * std::numbers::pi / 180);
-  const float cos2_start = static_cast<float>(cs * cs);
+  const float cos2_start = o.grazing_dropout ? static_cast<float>(cs * cs) : 0.f;  // 0: never a candidate
   const double th0 = o.grazing_start_deg * std::numbers::pi / 180, th1 = o.grazing_end_deg * std::numbers::pi / 180;
   const float edge_drop = static_cast<float>(o.edge_dropout);
-  const float thr = static_cast<float>(o.edge_threshold);
+  const float thr = o.edge_effects ? static_cast<float>(o.edge_threshold) : std::numeric_limits<float>::infinity();
   const bool fit = o.axial_model == AxialModel::kMeasuredFit;
   const float sd0 = static_cast<float>(o.subpixel_rms), c0 = static_cast<float>(o.fit_c0),
               c2 = static_cast<float>(o.fit_c2), z0 = static_cast<float>(o.fit_z0);
@@ -149,7 +211,25 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
               inv_q = q > 0 ? 1.f / q : 0.f;
   const float zmin = static_cast<float>(o.min_range), zmax = static_cast<float>(o.max_range);
   const float fx = static_cast<float>(K.fx), fy = static_cast<float>(K.fy), cx = static_cast<float>(K.cx),
-              cy = static_cast<float>(K.cy);
+              cy = static_cast<float>(K.cy), inv_fx = 1.f / fx, inv_fy = 1.f / fy;
+  const bool left_band = o.left_band, shadows = o.occlusion_shadows, edges = o.edge_effects;
+  const double jitter = o.edge_jitter_px;
+  const float fit_w = fit ? 1.f : 0.f;
+  // Scalar twin of SmoothRow's measurement for the (rare) edge pixels: fronto-parallel σ.
+  auto MeasureEdge = [&](float Zs, float izs, std::size_t k) {
+    float Zm = Zs;
+    if (axial) {
+      const float sd = fit ? (c0 + c2 * (Zs - z0) * (Zs - z0)) * fB * izs * izs : sd0;
+      const float dm = fB * izs + sd * (wa * S[k] + wf * F[k]);
+      if (!(dm > 0.f)) return 0.f;
+      Zm = fB / dm;
+    }
+    Zm *= scale;
+    if (!(Zm <= zmax)) return 0.f;
+    if (q > 0.f) Zm = static_cast<float>(static_cast<std::int32_t>(Zm * inv_q + 0.5f)) * q;
+    return (Zm >= zmin && Zm <= zmax) ? Zm : 0.f;
+  };
+
   // Random dropout by geometric skipping: the gap to the next dropped pixel (in raster order,
   // over all pixels) is Geometric(p), so one hash per dropped pixel instead of one per pixel.
   // Event j uses counter j of its own stream: still a pure function of (seed, frame).
@@ -163,13 +243,11 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
     const double gap = std::floor(std::log(u) / log1mp);  // ≥ 0; P(gap = g) = (1 − p)^g p
     return gap >= static_cast<double>(N) ? std::numeric_limits<std::size_t>::max() : from + 1 + static_cast<std::size_t>(gap);
   };
-  std::size_t next_drop = NextDropout(static_cast<std::size_t>(-1));  // first pixel index: 0 + gap
-  // Options as locals: lets the compiler keep them in registers across the stores below.
-  const bool left_band = o.left_band, shadows = o.occlusion_shadows, edges = o.edge_effects,
-             grazing = o.grazing_dropout;
-  const double jitter = o.edge_jitter_px;
+  std::size_t next_drop = NextDropout(static_cast<std::size_t>(-1));  // wraps to 0 + gap
+
   shadow_.assign(W, 0);
-  const std::uint8_t* shadow = shadow_.data();
+  row_z_.resize(W);
+  row_flags_.resize(W);
   float* Zo = noisy->z.data();
   const std::uint16_t* id_in = ids ? clean.id.data() : nullptr;
   std::uint16_t* id_out = ids ? noisy->id.data() : nullptr;
@@ -178,6 +256,41 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
     const std::size_t row = static_cast<std::size_t>(v) * W;
     const float* zr = Zc + row;
     const float* ir = I + row;
+    // Rows above/below; at the image border the row itself ("same depth": not an edge).
+    const float* zup = v > 0 ? zr - W : zr;
+    const float* zdn = v + 1 < H ? zr + W : zr;
+    const float* iup = v > 0 ? ir - W : ir;
+    const float* idn = v + 1 < H ? ir + W : ir;
+    const float hv = (v > 0 && v + 1 < H) ? 0.5f : 1.f;
+    const float dv = static_cast<float>(v) - cy, rv = dv * inv_fy;
+
+    // Pass 1 (vectorised): per pixel, the noisy Z of a smooth surface with slant-scaled σ, and
+    // the edge / grazing-candidate flags. For a plane n·p = h, 1/Z is affine in (u, v):
+    // ∂(1/Z)/∂u = n_x/(f_x h), ∂(1/Z)/∂v = n_y/(f_y h), so the normal (up to scale) is
+    // (f_x g_u, f_y g_v, 1/Z − (u−c_x) g_u − (v−c_y) g_v), and n·ray = 1/Z.
+    float* rz = row_z_.data();
+    std::int32_t* rf = row_flags_.data();
+    RowParams P{fB, thr, fx, fy, cx, inv_fx, dv, rv, hv, tan2_cap, cos2_start, slant_k,
+                fit_w, c0, c2, z0, sd0, scale, zmin, zmax, q, inv_q, wa, wf};
+    const float* Sr = axial ? S + row : nullptr;
+    const float* Fr = axial ? F + row : nullptr;
+    auto Run = [&](int u0, int u1, int dl, int dr, float hu) {  // neighbours at u + dl, u + dr
+      auto Go = [&](auto kernel) {
+        kernel(P, u0, u1, zr + dl, zr, zr + dr, zup, zdn, ir + dl, ir, ir + dr, iup, idn, Sr, Fr, hu, rz, rf);
+      };
+      if (axial && q > 0.f) Go(SmoothRow<true, true>);
+      else if (axial) Go(SmoothRow<true, false>);
+      else if (q > 0.f) Go(SmoothRow<false, true>);
+      else Go(SmoothRow<false, false>);
+    };
+    if (W == 1) {
+      Run(0, 1, 0, 0, 1.f);
+    } else {
+      Run(0, 1, 0, 1, 1.f);
+      Run(1, W - 1, -1, 1, 0.5f);
+      Run(W - 1, W, -1, 0, 1.f);
+    }
+
     if (shadows) {
       // The right imager sees pixel u at u − d(u). Scanning right to left, u is hidden from it if
       // a surface further right lands at or left of that position (left-right order violated).
@@ -192,31 +305,27 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
         }
       }
     }
-    const float dv = static_cast<float>(v) - cy;
+
+    // Pass 2 (scalar): invalidation, and the rare edge / grazing pixels.
     for (int u = 0; u < W; ++u) {
       const std::size_t k = row + u;
-      const float Z = zr[u];
       const bool dropped = k == next_drop;  // advanced for every pixel, valid or not
       if (dropped) next_drop = NextDropout(k);
+      const float Z = zr[u];
       float out = 0;
       std::size_t src = k;  // pixel whose surface is reported (moves with edge jitter)
       do {
-        if (!(Z > 0.f)) break;
-        const float iz = ir[u];
-        if (left_band && static_cast<float>(u) < fB * iz) break;
-        if (shadows && shadow[u]) break;
-        if (dropped) break;
-        // 4-neighbours; outside the image counts as "same depth" (not an edge).
-        const float zl = u > 0 ? zr[u - 1] : Z, zrr = u + 1 < W ? zr[u + 1] : Z;
-        const float zu = v > 0 ? zr[u - static_cast<std::ptrdiff_t>(W)] : Z;
-        const float zd = v + 1 < H ? zr[u + static_cast<std::size_t>(W)] : Z;
-        const bool edge = edges && !(zl > 0.f && zrr > 0.f && zu > 0.f && zd > 0.f &&
-                                              std::abs(zl - Z) <= thr && std::abs(zrr - Z) <= thr &&
-                                              std::abs(zu - Z) <= thr && std::abs(zd - Z) <= thr);
-        float Zs = Z, izs = iz;
-        if (edge) {
-          if (detail::Uniform24(detail::Hash(key_misc, k)) < edge_drop) break;
-          if (jitter > 0) {
+        if (!(Z > 0.f) || dropped) break;
+        if (left_band && static_cast<float>(u) < fB * ir[u]) break;
+        if (shadows && shadow_[u]) break;
+        const std::int32_t f = rf[u];
+        if (f & kEdge) {
+          // Depth edge (or a hole next to the pixel): the gradient is meaningless, so no slant or
+          // grazing term, the fronto-parallel σ. With edge effects on, also dropped with
+          // p = edge_dropout, else depth sampled at a jittered pixel (lateral noise).
+          if (edges && detail::Uniform24(detail::Hash(key_misc, k)) < edge_drop) break;
+          float Zs = Z, izs = ir[u];
+          if (edges && jitter > 0) {
             double n1, n2;
             detail::BoxMuller(detail::Hash(key_jit, k), &n1, &n2);
             const int us = std::clamp(u + static_cast<int>(std::lround(n1 * jitter)), 0, W - 1);
@@ -226,47 +335,21 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
             izs = I[src];
             if (!(Zs > 0.f)) break;
           }
+          out = MeasureEdge(Zs, izs, k);
+          break;
         }
-        float sd = 0;  // σ of the disparity [px]
-        if (axial) sd = fit ? (c0 + c2 * (Zs - z0) * (Zs - z0)) * fB * izs * izs : sd0;
-        if (need_normal && !edge) {
-          // For a plane n·p = h, 1/Z is affine in (u, v): ∂(1/Z)/∂u = n_x/(f_x h), ∂(1/Z)/∂v = n_y/(f_y h),
-          // so the normal (up to scale) is (f_x g_u, f_y g_v, 1/Z − (u−c_x) g_u − (v−c_y) g_v).
-          // Non-edge pixels have 4 valid neighbours (or the image border, which repeats Z).
+        if (f & kGraze) {
+          const float iz = ir[u];
           const float il = u > 0 ? ir[u - 1] : iz, irr = u + 1 < W ? ir[u + 1] : iz;
-          const float iu = v > 0 ? ir[u - static_cast<std::ptrdiff_t>(W)] : iz;
-          const float id = v + 1 < H ? ir[u + static_cast<std::size_t>(W)] : iz;
-          const float hu = (u > 0 && u + 1 < W) ? 0.5f : 1.f, hv = (v > 0 && v + 1 < H) ? 0.5f : 1.f;
-          const float gu = (irr - il) * hu, gv = (id - iu) * hv;
-          const float du = static_cast<float>(u) - cx;
-          const float nx = fx * gu, ny = fy * gv, nz = iz - du * gu - dv * gv;
-          const float t2 = nx * nx + ny * ny, nz2 = nz * nz;
-          if (slant_k > 0.f) sd *= 1.f + slant_k * (nz2 * tan2_cap > t2 ? t2 / nz2 : tan2_cap);
-          if (grazing) {
-            const float ru = du / fx, rv = dv / fy;
-            // cos² of the angle between normal and ray: (n·r)² / (|n|² |r|²), with n·r = 1/Z.
-            const float den = (t2 + nz2) * (ru * ru + rv * rv + 1.f);
-            if (iz * iz < cos2_start * den) {
-              const double c = std::sqrt(double(iz) * iz / den);
-              const double p = (std::acos(std::min(1.0, c)) - th0) / (th1 - th0);
-              if (static_cast<double>(detail::Hash(key_misc, k) & 0xffffff) * (1.0 / 16777216.0) < p) break;
-            }
-          }
+          const float hu = (u > 0 && u + 1 < W) ? 0.5f : 1.f;
+          const double gu = (irr - il) * hu, gv = (idn[u] - iup[u]) * hv;
+          const double du = u - K.cx, ru = du / K.fx;
+          const double nx = K.fx * gu, ny = K.fy * gv, nz = iz - du * gu - dv * gv;
+          const double c = iz / std::sqrt((nx * nx + ny * ny + nz * nz) * (ru * ru + double(rv) * rv + 1));
+          const double p = (std::acos(std::min(1.0, c)) - th0) / (th1 - th0);
+          if (static_cast<double>(detail::Hash(key_misc, k) & 0xffffff) * (1.0 / 16777216.0) < p) break;
         }
-        float Zm = Zs;
-        if (axial) {
-          const float n = (use_static ? wa * static_field_[k] : 0.f) + (use_frame ? wf * frame_field_[k] : 0.f);
-          const float dm = fB * izs + sd * n;
-          if (!(dm > 0.f)) break;  // matched beyond infinity: no return
-          Zm = fB / dm;
-        }
-        Zm *= scale;
-        if (Zm > zmax) break;  // also keeps Zm / q far below 2^31 for the rounding below
-        // Round to the Z16 step. Zm > 0 and Zm/q < 2^31, so truncation is floor (and, unlike
-        // std::floor on baseline x86-64 without SSE4.1, it is not a libm call).
-        if (q > 0.f) Zm = static_cast<float>(static_cast<std::int32_t>(Zm * inv_q + 0.5f)) * q;
-        if (!(Zm >= zmin && Zm <= zmax)) break;
-        out = Zm;
+        out = rz[u];
       } while (false);
       Zo[k] = out;
       if (id_out) id_out[k] = out > 0.f ? id_in[src] : 0;

@@ -277,3 +277,24 @@ TEST_CASE("slanted planes: noise grows and fill drops towards grazing angles", "
   }
   CHECK(last_fill < 0.9);  // 75°: grazing dropout is active
 }
+
+TEST_CASE("pixels next to holes keep the fronto-parallel sigma when edge effects are off", "[render][noise]") {
+  // Regression: the slant term must not use a gradient across a hole (it would inflate σ ~30×).
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  const TriangleMesh square = MakePlane(0.4, 0.4);
+  MeshInstance inst{&square, Isometry3(Eigen::Translation3d(0, 0, 1.0)), 1};
+  DepthImage clean, noisy;
+  REQUIRE(test::SharedRenderer().Render(K, Isometry3::Identity(), {&inst, 1}, &clean).status == RenderStatus::kOk);
+  NoiseOptions opt = NoiseOptions::AxialOnly();
+  opt.slant_gain = 0.3;
+  opt.quantisation = 0;
+  double worst = 0;
+  for (std::uint64_t f = 0; f < 4; ++f) {
+    ApplyD435Noise(clean, K, opt, 1, f, &noisy);
+    for (std::size_t k = 0; k < clean.z.size(); ++k)
+      if (clean.z[k] > 0 && noisy.z[k] > 0) worst = std::max(worst, std::abs(double(noisy.z[k]) - clean.z[k]));
+  }
+  const double sigma = AxialSigma(opt, K.fx, 1.0);
+  INFO("worst |dz| " << worst << " vs sigma " << sigma);
+  CHECK(worst < 6 * sigma);
+}
