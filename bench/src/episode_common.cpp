@@ -28,7 +28,7 @@ nlohmann::json EmptySummary(const Scenario& s) {
               {"steps_to_threshold", nullptr},
               {"fps", {{"tracking", nullptr}, {"servoing", nullptr}, {"total", nullptr}}},
               {"jacobian", s.servo.jacobian},
-              {"jacobian_condition", {{"mean", nullptr}, {"max", nullptr}}},
+              {"jacobian_sigma_min", {{"mean", nullptr}, {"min", nullptr}}},
               {"servo_seconds", nullptr},
               {"wall_seconds", nullptr}};
 }

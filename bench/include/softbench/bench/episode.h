@@ -30,7 +30,7 @@ bool EpisodesAvailable();
 /// The stable summary.json skeleton (every key present, numbers null): scenario, seed,
 /// status, message, steps, lattice_rmse_m{initial,final}, shape_rmse_m{initial,final},
 /// tracking_rmse_m{mean,max}, time_to_threshold_s, steps_to_threshold, fps{tracking,servoing,total},
-/// jacobian, jacobian_condition{mean,max}, servo_seconds, wall_seconds.
+/// jacobian, jacobian_sigma_min{mean,min}, servo_seconds, wall_seconds.
 nlohmann::json EmptySummary(const Scenario& scenario);
 
 /// Writes scenario.resolved.yaml and meta.json into out_dir (first thing an episode does).

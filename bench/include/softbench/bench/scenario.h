@@ -152,7 +152,7 @@ struct TableSpec {
 };
 
 struct SimSpec {
-  std::string mode = "quasi_static";  ///< quasi_static | dynamic
+  std::string mode = "dynamic";       ///< dynamic (fixed sim time per frame) | quasi_static (settle per frame)
   double control_rate = 30.0;         ///< control frames per second [Hz]
   double dt = 0.0;                    ///< sim step [s]; 0 = engine default
   double gravity = 9.81;              ///< |g| along −z [m/s²]
