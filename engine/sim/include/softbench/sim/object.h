@@ -43,7 +43,8 @@ bool IsTetKind(ObjectKind kind);
 
 /// Tet constitutive model. Default kLinearElasticity (Bullet's corotated linear
 /// elasticity, btDeformableLinearElasticityForce): same equilibria as Neo-Hookean with the
-/// Smith mapping (±0.5 %, notes §5.3), rotation-invariant damping and fewer settle steps.
+/// Smith mapping (measured here: foam 16×5×5 E = 1e5 sag 4.173 mm both), and 30 % cheaper
+/// per quasi-static command (0.26 s vs 0.38 s, foam block, 120 Hz, 2 busy cores).
 /// kNeoHookeanSmith: btDeformableNeoHookeanForce with μ = 4/3 μ_L, λ = λ_L + 5/6 μ_L and
 /// damping 0 (its damping is not rotation invariant, notes §3.4).
 enum class ElasticModel { kLinearElasticity, kNeoHookeanSmith };
@@ -53,7 +54,10 @@ struct Material {
   double youngs_modulus = 1e5;   ///< E [Pa], > 0
   double poisson_ratio = 0.3;    ///< ν [-], in (-1, 0.5)
   ElasticModel model = ElasticModel::kLinearElasticity;
-  double elastic_damping = 0.01; ///< LE stiffness-proportional damping β [s] (≥ 0; unused by NH)
+  /// LE stiffness-proportional damping β [s] (≥ 0; unused by NH). Default 0: measured on the
+  /// foam block, β = 0.01 made each step 2.5× dearer (CG iterations) and a quasi-static
+  /// command 3× dearer, with the same equilibrium; mass damping alone settles it.
+  double elastic_damping = 0.0;
   double density = 50.0;         ///< ρ [kg/m³], > 0 (lumped V/4 per tet node)
   // --- mass-spring bodies ---
   double stretch_stiffness = 1e3;  ///< ks per structural/shear link [N/m], > 0
@@ -61,7 +65,9 @@ struct Material {
   double spring_damping = 0.01;    ///< along-link damping [N·s/m], ≥ 0
   double total_mass = 0.005;       ///< [kg], > 0 (lumped by length / area)
   // --- both ---
-  double mass_damping = 5.0;       ///< c in f = −c·m·v [1/s], ≥ 0 (does not move equilibria)
+  /// c in f = −c·m·v [1/s], ≥ 0. Does not move equilibria; it also acts as air drag on
+  /// free flight (terminal speed g/c ≈ 2 m/s at c = 5), irrelevant for quasi-static use.
+  double mass_damping = 5.0;
 
   void Validate(const std::string& prefix = "material") const;
 };
@@ -92,7 +98,7 @@ ObjectSpec PaperSpec();           ///< A4 plate 0.297×0.21×0.001, 13×9×2, E 
 ObjectSpec FoamBlockSpec();       ///< 0.2×0.05×0.05, 16×5×5, E = 1e5 Pa, ρ = 50
 ObjectSpec ShoeSoleSpec();        ///< 0.28×0.10×0.02 outline extrusion
 ObjectSpec FoamCylinderSpec();    ///< octagon, 0.3 m long, 0.06 m across flats
-ObjectSpec ConvolutedFoamSpec();  ///< 0.3×0.2×0.01 slab + 1 cm egg-crate bumps
+ObjectSpec ConvolutedFoamSpec();  ///< 0.25×0.1875×0.01 slab + 1 cm egg-crate bumps, period 6.25 cm
 ObjectSpec DefaultSpec(ObjectKind kind);
 
 /// The stiffness knob of a spec as one number: E [Pa] for tet kinds, ks [N/m] for

@@ -37,9 +37,11 @@ ObjectMesh BuildObjectMesh(const ObjectSpec& spec);
 /// Signed volume of tet (a,b,c,d): (b−a)·((c−a)×(d−a)) / 6 [m³].
 double SignedTetVolume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
 
-/// Tube surface around a polyline (string rendering). centre: 3×N, radius [m], sides ≥ 3.
-/// Vertices: N·sides, ring k around node k; frames are parallel-transported from the
-/// first segment so the tube does not twist. End caps are closed with fans.
-TriangleMesh TubeAroundPolyline(const Points& centre, double radius, int sides);
+/// Tube surface around a polyline (string rendering). centre: 3×N (N ≥ 2), radius [m],
+/// sides ≥ 3. Vertices: N·sides (ring k around node k), then the two end-cap centres;
+/// faces outward. The ring frame starts from `first_normal` (projected orthogonal to the
+/// first tangent; default: the coordinate axis least aligned with it) and is
+/// parallel-transported along the curve, so the tube does not twist.
+TriangleMesh TubeAroundPolyline(const Points& centre, double radius, int sides, const Vec3* first_normal = nullptr);
 
 }  // namespace sb::sim

@@ -27,6 +27,8 @@
 
 namespace sb::sim {
 
+/// A static box whose top face is the plane z = height (soft-rigid contact via Bullet's
+/// SDF, node contacts, with friction).
 struct TableOptions {
   bool enabled = false;
   double height = 0.0;      ///< z of the table top in W [m]
@@ -47,10 +49,16 @@ struct WorldOptions {
   double dt = 1.0 / 120.0;              ///< step [s]; equilibria do not depend on it (notes §5.1)
   Vec3 gravity_W = Vec3(0, 0, -9.81);   ///< [m/s²]
   double cg_tolerance = 1e-6;           ///< Krylov (CG) tolerance [-]
-  int cg_max_iterations = 100;          ///< per step
+  /// CG iterations per step; 0 = per object: 300 for the thin tet bodies (rope, paper),
+  /// 100 otherwise. Measured: with 100, the rope (two ends, E = 1e7) "settled" 6 % short of
+  /// its equilibrium (sag 8.68 vs 9.23 mm) and the paper cantilever 4 % off; 300 is within
+  /// 0.3 % of 600. For the foam block 100 and 300 agree to 0.2 % and 100 is cheaper.
+  int cg_max_iterations = 0;
   TableOptions table;
   DivergenceOptions divergence;
   void Validate(const std::string& prefix = "world") const;
+  /// The CG cap actually used for `kind` (resolves 0).
+  int CgIterationsFor(ObjectKind kind) const;
 };
 
 /// Quasi-static settle criterion: max free-node speed < speed_tol for hold_steps
@@ -59,8 +67,8 @@ struct WorldOptions {
 struct SettleOptions {
   double speed_tol = 1e-3;   ///< [m/s]
   int hold_steps = 10;       ///< consecutive steps
-  double window = 0.25;      ///< [s]
-  double window_tol = 1e-4;  ///< [m]
+  double window = 0.1;       ///< [s] (also the minimum settle time)
+  double window_tol = 5e-5;  ///< [m] (0.5 mm/s mean: catches creep a speed test misses)
   double max_time = 20.0;    ///< simulated-time cap [s] → kNotSettled
   void Validate(const std::string& prefix = "settle") const;
 };

@@ -1,0 +1,173 @@
+#pragma once
+// Private (includes Bullet). Custom deformable forces and a solver with tunable Krylov
+// settings; see ../shared/notes/bullet-ground-truth.md §3.2, §3.3, §3.5 for why.
+#include <BulletSoftBody/btDeformableBodySolver.h>
+#include <BulletSoftBody/btDeformableLagrangianForce.h>
+
+#include <vector>
+
+#include "softbench/sim/object_mesh.h"
+
+namespace sb::sim::detail {
+
+// Force type ids unused by Bullet 3.24 (it merges forces of the same type in addForce).
+constexpr int kMassDampingForceType = 100;
+constexpr int kClampedSpringForceType = 101;
+
+/// f = −c·m·v on free nodes. Bullet's m_cfg.drag is discarded in the implicit path, and
+/// its own damping only damps relative motion, so a swinging body would take tens of
+/// seconds to settle. Mass damping does not move equilibria.
+class MassDampingForce : public btDeformableLagrangianForce {
+ public:
+  explicit MassDampingForce(btScalar c) : c_(c) {}
+  void addScaledForces(btScalar s, TVStack& f) override { addScaledDampingForce(s, f); }
+  void addScaledExplicitForce(btScalar, TVStack&) override {}
+  void addScaledDampingForce(btScalar s, TVStack& f) override {
+    for (int b = 0; b < m_softBodies.size(); ++b)
+      for (int i = 0; i < m_softBodies[b]->m_nodes.size(); ++i) {
+        const btSoftBody::Node& n = m_softBodies[b]->m_nodes[i];
+        if (n.m_im > 0) f[n.index] -= s * c_ * n.m_v / n.m_im;
+      }
+  }
+  void addScaledDampingForceDifferential(btScalar s, const TVStack& dv, TVStack& df) override {
+    for (int b = 0; b < m_softBodies.size(); ++b)
+      for (int i = 0; i < m_softBodies[b]->m_nodes.size(); ++i) {
+        const btSoftBody::Node& n = m_softBodies[b]->m_nodes[i];
+        if (n.m_im > 0) df[n.index] -= s * c_ * dv[n.index] / n.m_im;
+      }
+  }
+  void buildDampingForceDifferentialDiagonal(btScalar s, TVStack& d) override {
+    for (int b = 0; b < m_softBodies.size(); ++b)
+      for (int i = 0; i < m_softBodies[b]->m_nodes.size(); ++i) {
+        const btSoftBody::Node& n = m_softBodies[b]->m_nodes[i];
+        if (n.m_im > 0) d[n.index] -= btVector3(1, 1, 1) * (s * c_ / n.m_im);
+      }
+  }
+  void addScaledElasticForceDifferential(btScalar, const TVStack&, TVStack&) override {}
+  btDeformableLagrangianForceType getForceType() override {
+    return static_cast<btDeformableLagrangianForceType>(kMassDampingForceType);
+  }
+
+ private:
+  btScalar c_;
+};
+
+/// Springs with their own list (stretch ks, bending kb, along-link damping kd) and the
+/// Gauss-Newton (clamped, SPD) Hessian: the stock btDeformableMassSpringForce uses the full
+/// Hessian, whose geometric term is negative under compression, so CG meets negative
+/// curvature and stiff springs explode (notes §3.3). Forces are unchanged; only the
+/// Newton matrix is made positive semi-definite.
+class ClampedSpringForce : public btDeformableLagrangianForce {
+ public:
+  ClampedSpringForce(std::vector<Spring> springs, btScalar ks, btScalar kb, btScalar kd)
+      : springs_(std::move(springs)), ks_(ks), kb_(kb), kd_(kd) {}
+
+  void addScaledForces(btScalar s, TVStack& f) override {
+    addScaledDampingForce(s, f);
+    addScaledExplicitForce(s, f);
+  }
+  void addScaledExplicitForce(btScalar s, TVStack& f) override {
+    const auto& N = m_softBodies[0]->m_nodes;
+    for (const Spring& sp : springs_) {
+      const btSoftBody::Node& a = N[sp.a];
+      const btSoftBody::Node& b = N[sp.b];
+      const btVector3 d = b.m_q - a.m_q;
+      const btScalar len = d.norm();
+      if (len <= SIMD_EPSILON) continue;
+      const btVector3 fa = s * k(sp) * (len - sp.rest_length) / len * d;
+      f[a.index] += fa;
+      f[b.index] -= fa;
+    }
+  }
+  void addScaledDampingForce(btScalar s, TVStack& f) override {
+    const auto& N = m_softBodies[0]->m_nodes;
+    for (const Spring& sp : springs_) {
+      const btSoftBody::Node& a = N[sp.a];
+      const btSoftBody::Node& b = N[sp.b];
+      const btVector3 e = b.m_x - a.m_x;
+      if (e.norm() <= SIMD_EPSILON) continue;
+      const btVector3 dir = e.normalized();
+      const btVector3 fa = s * kd_ * (b.m_v - a.m_v).dot(dir) * dir;
+      f[a.index] += fa;
+      f[b.index] -= fa;
+    }
+  }
+  void addScaledDampingForceDifferential(btScalar s, const TVStack& dv, TVStack& df) override {
+    const auto& N = m_softBodies[0]->m_nodes;
+    for (const Spring& sp : springs_) {
+      const btSoftBody::Node& a = N[sp.a];
+      const btSoftBody::Node& b = N[sp.b];
+      const btVector3 e = b.m_x - a.m_x;
+      if (e.norm() <= SIMD_EPSILON) continue;
+      const btVector3 dir = e.normalized();
+      const btVector3 dfa = s * kd_ * (dv[b.index] - dv[a.index]).dot(dir) * dir;
+      df[a.index] += dfa;
+      df[b.index] -= dfa;
+    }
+  }
+  void buildDampingForceDifferentialDiagonal(btScalar s, TVStack& d) override {
+    const auto& N = m_softBodies[0]->m_nodes;
+    for (const Spring& sp : springs_) {
+      const btSoftBody::Node& a = N[sp.a];
+      const btSoftBody::Node& b = N[sp.b];
+      const btVector3 e = b.m_x - a.m_x;
+      if (e.norm() <= SIMD_EPSILON) continue;
+      const btVector3 dir = e.normalized();
+      const btVector3 dd = s * kd_ * dir * dir;
+      if (a.m_im > 0) d[a.index] -= dd;
+      if (b.m_im > 0) d[b.index] -= dd;
+    }
+  }
+  void addScaledElasticForceDifferential(btScalar s, const TVStack& dx, TVStack& df) override {
+    const auto& N = m_softBodies[0]->m_nodes;
+    for (const Spring& sp : springs_) {
+      const btSoftBody::Node& a = N[sp.a];
+      const btSoftBody::Node& b = N[sp.b];
+      const btVector3 e = a.m_q - b.m_q;
+      const btScalar len = e.norm();
+      if (len <= SIMD_EPSILON) continue;
+      const btVector3 d = e / len;
+      const btVector3 dxd = dx[a.index] - dx[b.index];
+      const btScalar kk = s * k(sp);
+      const btScalar geo = btMax(btScalar(0), (len - sp.rest_length) / len);  // the clamp
+      const btVector3 dfa = -kk * d.dot(dxd) * d + kk * geo * d.dot(dxd) * d - kk * geo * dxd;
+      df[a.index] += dfa;
+      df[b.index] -= dfa;
+    }
+  }
+  double totalElasticEnergy(btScalar) override {
+    const auto& N = m_softBodies[0]->m_nodes;
+    double e = 0;
+    for (const Spring& sp : springs_) {
+      const btScalar len = (N[sp.b].m_q - N[sp.a].m_q).norm();
+      e += 0.5 * k(sp) * (len - sp.rest_length) * (len - sp.rest_length);
+    }
+    return e;
+  }
+  btDeformableLagrangianForceType getForceType() override {
+    return static_cast<btDeformableLagrangianForceType>(kClampedSpringForceType);
+  }
+
+ private:
+  btScalar k(const Spring& sp) const { return sp.bending ? kb_ : ks_; }
+  std::vector<Spring> springs_;
+  btScalar ks_, kb_, kd_;
+};
+
+/// Exposes the protected Newton/Krylov settings. Bullet's default CG tolerance
+/// (SIMD_EPSILON) is never reached in double precision: every step would run 300 iterations.
+class TunableDeformableSolver : public btDeformableBodySolver {
+ public:
+  void SetNewton(int iterations, btScalar tol) {
+    m_maxNewtonIterations = iterations;
+    m_newtonTolerance = tol;
+  }
+  void SetKrylov(int max_iterations, btScalar cg_tol, btScalar cr_tol) {
+    m_cg.m_maxIterations = max_iterations;
+    m_cg.m_tolerance = cg_tol;
+    m_cr.m_maxIterations = max_iterations;
+    m_cr.m_tolerance = cr_tol;
+  }
+};
+
+}  // namespace sb::sim::detail

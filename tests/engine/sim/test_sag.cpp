@@ -1,0 +1,63 @@
+// Sag under gravity vs stiffness, at default settings, for every object type.
+#include <catch2/catch.hpp>
+
+#include "softbench/sim/sag_study.h"
+
+using namespace sb;
+using namespace sb::sim;
+
+namespace {
+
+// Three values over two decades; sag must fall strictly with stiffness, every run must
+// settle (never diverge) and the object must actually sag.
+void CheckMonotone(ObjectKind kind, SagFixture fixture, double k_mid) {
+  const ObjectSpec spec = DefaultSpec(kind);
+  SagStudyOptions o;
+  o.fixture = fixture;
+  const auto rows = RunSagStudy(spec, {0.1 * k_mid, k_mid, 10 * k_mid}, o);
+  INFO(FormatSagTable(spec, rows));
+  REQUIRE(rows.size() == 3);
+  for (const auto& r : rows) CHECK(r.status == SimStatus::kOk);
+  CHECK(rows[0].sag > rows[1].sag);
+  CHECK(rows[1].sag > rows[2].sag);
+  CHECK(rows[2].sag > 0.0);
+  // a real decrease, not rounding noise
+  CHECK(rows[0].sag > 1.5 * rows[2].sag);
+}
+
+}  // namespace
+
+TEST_CASE("foam cantilever sag is monotone and proportional to 1/E", "[sim][sag][slow]") {
+  const ObjectSpec foam = FoamBlockSpec();
+  const auto rows = RunSagStudy(foam, {1e4, 1e5, 1e6});
+  INFO(FormatSagTable(foam, rows));
+  for (const auto& r : rows) REQUIRE(r.status == SimStatus::kOk);
+  // sag·E constant within ±15 % over two decades (linear regime; 1e4 is ~20 % strain at the root)
+  const double c_ref = rows[2].sag * rows[2].stiffness;
+  for (const auto& r : rows) CHECK(r.sag * r.stiffness == Approx(c_ref).epsilon(0.15));
+  // and within the linear-tet locking band of Timoshenko beam theory (notes: 501.5/E m for
+  // 0.2×0.05×0.05, ρ = 50; 16×5×5 linear tets reach ~0.83 of it)
+  CHECK(c_ref / 501.5e-3 == Approx(0.83).epsilon(0.1));
+}
+
+TEST_CASE("rope sag between two grippers is monotone in E", "[sim][sag][slow]") {
+  CheckMonotone(ObjectKind::kRope, SagFixture::kTwoEnds, 1e7);
+}
+TEST_CASE("string sag between two grippers is monotone in ks", "[sim][sag][slow]") {
+  CheckMonotone(ObjectKind::kString, SagFixture::kTwoEnds, 1e4);
+}
+TEST_CASE("cloth sag between two grippers is monotone in ks", "[sim][sag][slow]") {
+  CheckMonotone(ObjectKind::kCloth, SagFixture::kTwoEnds, 1e3);
+}
+TEST_CASE("paper cantilever sag is monotone in E", "[sim][sag][slow]") {
+  CheckMonotone(ObjectKind::kPaper, SagFixture::kCantilever, 1e6);
+}
+TEST_CASE("shoe sole cantilever sag is monotone in E", "[sim][sag][slow]") {
+  CheckMonotone(ObjectKind::kShoeSole, SagFixture::kCantilever, 3e5);
+}
+TEST_CASE("foam cylinder cantilever sag is monotone in E", "[sim][sag][slow]") {
+  CheckMonotone(ObjectKind::kFoamCylinder, SagFixture::kCantilever, 5e4);
+}
+TEST_CASE("convoluted foam cantilever sag is monotone in E", "[sim][sag][slow]") {
+  CheckMonotone(ObjectKind::kConvolutedFoam, SagFixture::kCantilever, 3e4);
+}
