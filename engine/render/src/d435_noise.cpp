@@ -37,9 +37,10 @@ void NoiseOptions::Validate(const std::string& p) const {
   in("edge_jitter_px", edge_jitter_px, 0, 10, "[px]");
   in("dropout", dropout, 0, 1, "[-]");
   in("min_range", min_range, 0, 1e3, "[m]");
-  if (!(max_range > min_range) || !std::isfinite(max_range))
-    InvalidArgument(p + ".max_range", max_range, "must be finite and > min_range = " + std::to_string(min_range) + " [m]");
-  in("quantisation", quantisation, 0, 0.1, "[m]");
+  if (!(max_range > min_range) || !(max_range <= 1e3))
+    InvalidArgument(p + ".max_range", max_range, "must be > min_range = " + std::to_string(min_range) + " and <= 1000 [m]");
+  // 0 or ≥ 1 µm: keeps max_range / quantisation < 2^31 for the integer rounding.
+  if (quantisation != 0) in("quantisation", quantisation, 1e-6, 0.1, "[m] (or 0 = off)");
   in("scale_error", scale_error, -0.05, 0.05, "[-]");
 }
 

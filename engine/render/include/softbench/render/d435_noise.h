@@ -16,8 +16,9 @@
 /// the 25-tap correlation blur the result is Gaussian to the eye; exact Box–Muller is used for
 /// the sparse edge jitter.
 ///
-/// Cost (thread CPU, median, render_bench scene, one core): 1.3 ms at 424×240, 5.0 ms at
-/// 848×480, about half of it the per-frame noise field and the normal estimate.
+/// Cost (thread CPU, median, render_bench scene, one core): 0.9 ms at 424×240, 3.3 ms at
+/// 848×480 (a vectorised per-pixel pass, then a scalar pass for invalidation and the rare
+/// edge/grazing pixels; the per-frame noise field is about a quarter of it).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -65,8 +66,8 @@ struct NoiseOptions {
 
   // --- range and output format
   double min_range = 0.105;       ///< [m] Min-Z at 424×240 (datasheet, ~0.195 at 848×480); 0 = off
-  double max_range = 6.0;         ///< [m] Z beyond → 0
-  double quantisation = 0.001;    ///< [m] Z16 step (depth_scale 0.001); 0 = off
+  double max_range = 6.0;         ///< [m] Z beyond → 0 (≤ 1000)
+  double quantisation = 0.001;    ///< [m] Z16 step (depth_scale 0.001); 0 = off, else ≥ 1e-6
   double scale_error = 0.0;       ///< systematic per-sequence depth scale ε: Z·(1+ε), |ε| ≤ 0.05
 
   /// Throws std::invalid_argument naming the field, e.g. "noise.dropout = 1.5: must be in [0, 1]".
