@@ -28,6 +28,7 @@ void ServoOptions::Validate(const std::string& prefix) const {
     InvalidArgument(prefix + ".stall_window", stall_window, "must be finite and > 0");
   if (!(stall_min_progress >= 0.0 && stall_min_progress < 1.0))
     InvalidArgument(prefix + ".stall_min_progress", stall_min_progress, "must be in [0, 1)");
+  if (jacobian_every < 1) InvalidArgument(prefix + ".jacobian_every", jacobian_every, "must be >= 1");
 }
 
 double LatticeRmse(const Points& s, const Points& t, const std::vector<int>& nodes) {
@@ -64,6 +65,8 @@ ShapeServo::ShapeServo(const lattice::LatticeModel& model, NodePartition partiti
 void ShapeServo::Reset() {
   started_ = false;
   history_.clear();
+  steps_ = 0;
+  last_J_ = JacobianResult{};
 }
 
 ServoResult ShapeServo::Step(const ServoInput& in) {
@@ -97,9 +100,12 @@ ServoResult ShapeServo::Step(const ServoInput& in) {
   ji.s = in.s;
   ji.R = in.R;
   ji.X_WG = in.X_WG;
-  const JacobianResult J = jac_->Compute(ji);
+  const bool recompute =
+      steps_++ % opt_.jacobian_every == 0 || last_J_.J_sp.size() == 0 || last_J_.status != JacobianStatus::kOk;
+  if (recompute) last_J_ = jac_->Compute(ji);
+  const JacobianResult& J = last_J_;
   res.jacobian_status = J.status;
-  res.jacobian_ms = J.cost_ms;
+  res.jacobian_ms = recompute ? J.cost_ms : 0.0;
   bool singular = J.status == JacobianStatus::kSingular || J.status == JacobianStatus::kNonFinite;
   if (J.status != JacobianStatus::kNonFinite) {
     const ControlCommand cmd = ComputeCommand(J.J_sp, e, in.time - t0_, opt_.control);

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 #include "servo_fixtures.h"
 #include "softbench/servo/jacobian.h"
@@ -16,13 +17,25 @@ using namespace sb::servo::testing;
 
 namespace {
 
+// Thread CPU time [ms]: on the shared 2-core CI host (load ~7) wall time mostly measures
+// the other processes; CPU time of this thread is what the method costs.
+double CpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+bool g_wall = false;
+
 template <typename F>
 double MedianMs(int reps, F&& f) {
   std::vector<double> t;
   for (int k = 0; k < reps; ++k) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto w0 = std::chrono::steady_clock::now();
+    const double c0 = CpuMs();
     f();
-    t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    t.push_back(g_wall ? std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count()
+                       : CpuMs() - c0);
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
@@ -31,16 +44,21 @@ double MedianMs(int reps, F&& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool smoke = argc > 1 && std::strcmp(argv[1], "--smoke") == 0;
+  bool smoke = false;
+  for (int a = 1; a < argc; ++a) {
+    smoke = smoke || std::strcmp(argv[a], "--smoke") == 0;
+    g_wall = g_wall || std::strcmp(argv[a], "--wall") == 0;
+  }
   const std::vector<Shape> shapes = smoke ? std::vector<Shape>{Shape::kVolume}
                                           : std::vector<Shape>{Shape::kRope, Shape::kSheet, Shape::kVolume};
   const std::vector<int> grippers = smoke ? std::vector<int>{1} : std::vector<int>{1, 2, 4};
-  const int reps = smoke ? 1 : 15;
+  const int reps = smoke ? 1 : 31;
   const int reps_numeric = smoke ? 1 : 1;
-  std::printf("# Jacobian cost [ms], medians (numeric: %d run); full servoing, bent equilibrium, 8 nodes/gripper\n",
-              reps_numeric);
-  std::printf("%-7s %2s | %8s %8s %8s %9s %7s %12s %12s | %8s %8s | %6s %6s\n", "lattice", "m", "paper", "exact",
-              "exact_sp", "laplacian", "dimrig", "numeric_sp", "numeric_sg", "step", "step_Hz", "sg/ex", "sp/exsp");
+  std::printf("# Jacobian cost [ms, %s], medians of %d (numeric: %d run); full servoing, bent equilibrium, 8 "
+              "nodes/gripper\n# step = ShapeServo::Step (exact J_sp + control law); ctrl = control law alone\n",
+              g_wall ? "wall" : "thread CPU", reps, reps_numeric);
+  std::printf("%-7s %2s | %8s %8s %8s %9s %7s %12s %12s | %8s %8s %8s | %6s %6s\n", "lattice", "m", "paper", "exact",
+              "exact_sp", "laplacian", "dimrig", "numeric_sp", "numeric_sg", "step", "step_Hz", "ctrl_Hz", "sg/ex", "sp/exsp");
   int failures = 0;
   for (Shape sh : shapes) {
     const lattice::LatticeModel model = MakeLattice(sh);
@@ -78,8 +96,13 @@ int main(int argc, char** argv) {
       si.X_WG = eq.X_WG;
       si.target = &target;
       const double step = MedianMs(reps, [&] { servo.Step(si); });
-      std::printf("%-7s %2d | %8.3f %8.3f %8.3f %9.3f %7.3f %12.1f %12.1f | %8.3f %8.0f | %6.0f %6.0f\n", Name(sh), m,
-                  paper, exact, exact_sp, lap, dr, num_sp, num_sg, step, 1e3 / step, num_sg / exact, num_sp / exact_sp);
+      const JacobianResult Jsp = MakeExactJacobian(model, p, eo)->Compute(in);
+      Eigen::VectorXd e(Jsp.J_sp.rows());
+      for (size_t a = 0; a < p.servoed.size(); ++a) e.segment<3>(3 * a) = eq.s.col(p.servoed[a]) - target.col(p.servoed[a]);
+      const double ctrl = MedianMs(reps, [&] { ComputeCommand(Jsp.J_sp, e, 1.0, ControlOptions{}); });
+      std::printf("%-7s %2d | %8.3f %8.3f %8.3f %9.3f %7.3f %12.1f %12.1f | %8.3f %8.0f %8.0f | %6.0f %6.0f\n",
+                  Name(sh), m, paper, exact, exact_sp, lap, dr, num_sp, num_sg, step, 1e3 / step, 1e3 / ctrl,
+                  num_sg / exact, num_sp / exact_sp);
     }
   }
   if (!smoke) {

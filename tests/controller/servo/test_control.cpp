@@ -241,3 +241,19 @@ TEST_CASE("ShapeServo statuses: converged on a reachable target, stalled on an u
   for (const auto& st : r.steps)
     for (const Twist& t : st.twists) CHECK(t.IsFinite());
 }
+
+TEST_CASE("ShapeServo jacobian_every reuses J_sp between recomputations and still converges",
+          "[control][closed_loop]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const Equilibrium goal = MakeEquilibrium(m, sc, Deform::kBent, 0.3);
+  ServoOptions so;
+  so.jacobian_every = 5;
+  so.control.max_linear_speed = 0.2;
+  so.control.max_angular_speed = 2.0;
+  const LoopResult r = RunLoop(m, sc, goal.s, so, 40, 0.05);
+  for (size_t k = 0; k < r.steps.size(); ++k) CHECK((r.steps[k].jacobian_ms > 0.0) == (k % 5 == 0));
+  CHECK(r.rmse.back() < 0.2 * r.rmse.front());
+  so.jacobian_every = 0;
+  CHECK_THROWS_WITH(so.Validate(), Catch::Contains("servo.jacobian_every = 0"));
+}

@@ -26,6 +26,9 @@ struct ServoOptions {
   double converged_rmse = 0.005;    ///< [m]
   double stall_window = 3.0;        ///< [s]
   double stall_min_progress = 0.02; ///< required relative RMSE decrease over the window [-]
+  /// Recompute the Jacobian every this many steps (1 = every step, as in the paper); between
+  /// recomputations the last J_sp is reused (cheap steps for high-rate loops).
+  int jacobian_every = 1;
   void Validate(const std::string& prefix = "servo") const;
 };
 
@@ -75,6 +78,8 @@ class ShapeServo {
   bool started_ = false;
   double t0_ = 0.0;
   std::deque<std::pair<double, double>> history_;  // (time, rmse)
+  long steps_ = 0;
+  JacobianResult last_J_;
 };
 
 }  // namespace sb::servo
