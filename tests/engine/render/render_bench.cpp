@@ -1,5 +1,7 @@
 // Micro-benchmark of the depth camera stages (plain C++, std::chrono, medians over N frames).
-//   render_bench [--frames N]        (default 300; ctest runs a smoke test with 5)
+//   render_bench [--frames N] [--out DIR]   (default 300 frames; ctest runs a smoke test with 5)
+// With --out, also writes a figure (figure.png), the noisy depth (depth_mm.png, 16-bit) and the
+// clouds (cloud.pcd, cloud_organised.pcd) of the benchmark scene at 424×240.
 // Scene as in ../shared/notes/render-pcl-solvers.md §1.5: an animated cloth (30×20 vertices) and
 // a rope tube (16 sides × 100 segments) re-uploaded every frame, plus a table and two gripper
 // boxes; camera at DefaultCameraPose(). Also reports points per frame for the cloth and a
@@ -18,6 +20,8 @@
 #include "softbench/render/d435_noise.h"
 #include "softbench/render/depth_camera.h"
 #include "softbench/render/depth_renderer.h"
+#include "softbench/render/export.h"
+#include "softbench/render/figure_renderer.h"
 #include "softbench/render/primitives.h"
 
 using namespace sb;
@@ -156,12 +160,63 @@ void PointsPerFrame(const CameraIntrinsics& K) {
   }
 }
 
+void WriteExamples(const std::string& dir) {
+  TriangleMesh cloth, rope, desired;
+  Cloth(0, &cloth);
+  Cloth(20, &desired);
+  Rope(0, &rope);
+  const TriangleMesh table = MakePlane(1.2, 0.8), gripper = MakeBox(Vec3(0.03, 0.03, 0.08));
+  const Isometry3 X_g1(Eigen::Translation3d(-0.15, 0, 0.1)), X_g2(Eigen::Translation3d(0.15, 0, 0.1));
+  const MeshInstance scene[5] = {{&table, Isometry3(Eigen::Translation3d(0, 0, -0.01)), 1},
+                                 {&cloth, Isometry3::Identity(), 2},
+                                 {&rope, Isometry3::Identity(), 3},
+                                 {&gripper, X_g1, 4},
+                                 {&gripper, X_g2, 5}};
+  DepthCamera cam;
+  const CaptureResult r = cam.Capture(DefaultCameraPose(), scene, 0);
+  std::printf("example capture: %s\n", r.BriefReport().c_str());
+  SaveDepthPng16(dir + "/depth_mm.png", cam.depth());
+  SaveCloudPcd(dir + "/cloud.pcd", cam.cloud());
+  SaveCloudPcd(dir + "/cloud_organised.pcd", cam.organised_cloud());
+  // Figure: current cloth green, a desired shape red and translucent, a 4×3 "lattice" in blue.
+  FigureGraph lattice;
+  lattice.nodes_W.resize(3, 12);
+  lattice.edges.resize(2, 17);
+  int e = 0;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 4; ++i) {
+      lattice.nodes_W.col(j * 4 + i) = Vec3(-0.16 + 0.32 * i / 3, -0.12 + 0.12 * j, 0.08);
+      if (i < 3) lattice.edges.col(e++) << j * 4 + i, j * 4 + i + 1;
+      if (j < 2) lattice.edges.col(e++) << j * 4 + i, (j + 1) * 4 + i;
+    }
+  const FigureMesh meshes[6] = {{&table, Isometry3(Eigen::Translation3d(0, 0, -0.01)), kTableBeige, false},
+                                {&cloth, Isometry3::Identity(), kCurrentGreen, false},
+                                {&rope, Isometry3::Identity(), kCurrentGreen, false},
+                                {&gripper, X_g1, kGripperGrey, false},
+                                {&gripper, X_g2, kGripperGrey, false},
+                                {&desired, Isometry3::Identity(), kDesiredRed, false}};
+  FigureRenderer fr;
+  ColourImage img;
+  fr.Render(FigureIntrinsics(800, 500, 50), LookAt(Vec3(0.0, -0.75, 0.55), Vec3(0, 0, 0.03), Vec3::UnitZ()), meshes,
+            {&lattice, 1}, FigureOptions{}, &img);
+  SavePng(dir + "/figure.png", img);
+  std::printf("wrote %s/{figure.png, depth_mm.png, cloud.pcd, cloud_organised.pcd}\n", dir.c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int frames = 300;
-  for (int i = 1; i < argc; ++i)
+  std::string out_dir;
+  for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--frames") == 0 && i + 1 < argc) frames = std::max(1, std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) out_dir = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: render_bench [--frames N] [--out DIR]\n");
+      return 2;
+    }
+  }
+  if (!out_dir.empty()) WriteExamples(out_dir);
   std::printf("renderer: %s\n", DepthRenderer().GlInfo().c_str());
   for (const CameraIntrinsics& K : {CameraIntrinsics::D435_424x240(), CameraIntrinsics::D435_848x480()}) {
     Bench(K, frames);
