@@ -35,9 +35,10 @@ TEST_CASE("foam cantilever sag is monotone and proportional to 1/E", "[sim][sag]
   // sag·E constant within ±15 % over two decades (linear regime; 1e4 is ~20 % strain at the root)
   const double c_ref = rows[2].sag * rows[2].stiffness;
   for (const auto& r : rows) CHECK(r.sag * r.stiffness == Approx(c_ref).epsilon(0.15));
-  // and within the linear-tet locking band of Timoshenko beam theory (notes: 501.5/E m for
-  // 0.2×0.05×0.05, ρ = 50; 16×5×5 linear tets reach ~0.83 of it)
-  CHECK(c_ref / 501.5e-3 == Approx(0.83).epsilon(0.1));
+  // and within the linear-tet locking band of Timoshenko beam theory: for 0.2×0.05×0.05,
+  // ρ = 50, ν = 0.3: wL⁴/8EI + wL²/2κGA = (470.8 + 30.6)/E = 501.4/E [m]; 16×5×5 linear
+  // tets are stiffer (locking), the notes measured 0.83 of it at this resolution
+  CHECK(c_ref / 501.4 == Approx(0.83).epsilon(0.1));
 }
 
 TEST_CASE("rope sag between two grippers is monotone in E", "[sim][sag][slow]") {
