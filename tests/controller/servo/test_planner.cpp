@@ -1,7 +1,7 @@
 // Planner of intermediate targets: ARAP interpolation, unwrap target, switching logic.
 #include <catch2/catch.hpp>
 
-#include "servo_fixtures.h"
+#include "arap_plant.h"
 #include "softbench/servo/planner.h"
 #include "softbench/servo/servo.h"
 
@@ -154,4 +154,50 @@ TEST_CASE("TargetPlanner: switches below the RMSE threshold and on stall; insert
   PlannerOptions bad;
   bad.switch_rmse = 0.0;
   CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("servo.planner.switch_rmse = 0"));
+}
+
+TEST_CASE("Planner + servo on the ARAP plant: walks the automatic plan in order and reaches the goal",
+          "[planner][closed_loop][slow]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const Points goal = MakeEquilibrium(m, sc, Deform::kTwisted, 1.5).s;
+  const NodePartition part = MakePartition(m, sc.gripped, {}, true);
+  PlannerOptions po;
+  po.max_step_angle = 0.3;
+  TargetPlanner planner(m, {goal}, part.servoed, po);
+  ServoOptions so;
+  so.control.gain = 2.0;
+  so.control.max_linear_speed = 0.1;
+  so.control.max_angular_speed = 1.0;
+  ShapeServo servo(m, part, so);
+  ArapPlant plant(m, sc);
+  bool stalled = false, in_order = true;
+  int last_index = 0, switches = 0;
+  double final_rmse = 1e9;
+  const double dt = 0.05;
+  for (int k = 0; k < 400; ++k) {
+    const PlannerUpdate u = planner.Update(plant.s(), stalled);
+    in_order = in_order && u.index >= last_index;
+    last_index = u.index;
+    if (u.switched) {
+      ++switches;
+      servo.Reset();
+    }
+    ServoInput in;
+    in.s = &plant.s();
+    in.R = &plant.R();
+    in.X_WG = plant.X_WG();
+    in.target = u.target;
+    in.time = k * dt;
+    const ServoResult r = servo.Step(in);
+    stalled = r.status == ServoStatus::kStalled;
+    if (u.is_final) final_rmse = r.rmse;
+    if (u.is_final && r.status == ServoStatus::kConverged) break;
+    plant.Apply(r.twists, dt);
+  }
+  INFO("plan of " << planner.Sequence().size() << " targets, " << switches << " switches, final rmse " << final_rmse);
+  CHECK(planner.Sequence().size() >= 3);
+  CHECK(in_order);
+  CHECK(last_index == static_cast<int>(planner.Sequence().size()) - 1);
+  CHECK(final_rmse < so.converged_rmse);
 }
