@@ -1,6 +1,7 @@
 // Noise-off accuracy of the depth renderer against analytic geometry.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "softbench/render/back_projection.h"
@@ -228,6 +229,23 @@ TEST_CASE("bad input: clear errors or an empty-but-valid result, never a crash",
     CHECK_THROWS_WITH(R.Render(CameraIntrinsics{}, Isometry3::Identity(), {&b, 1}, &img), Catch::Contains("scene[0].mesh.F"));
     MeshInstance zero_id{&plane, Isometry3::Identity(), 0};
     CHECK_THROWS_WITH(R.Render(CameraIntrinsics{}, Isometry3::Identity(), {&zero_id, 1}, &img), Catch::Contains("id"));
+    TriangleMesh nan_mesh = plane;
+    nan_mesh.V(0, 0) = std::nan("");
+    MeshInstance nm{&nan_mesh, Isometry3::Identity(), 1};
+    CHECK_THROWS_WITH(R.Render(CameraIntrinsics{}, Isometry3::Identity(), {&nm, 1}, &img), Catch::Contains("mesh.V"));
+  }
+  SECTION("non-finite pose, oversized image, mismatched back-projection") {
+    Isometry3 bad = Isometry3::Identity();
+    bad.translation().x() = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH(R.Render(CameraIntrinsics{}, bad, {&inst, 1}, &img), Catch::Contains("X_WC"));
+    CameraIntrinsics huge;
+    huge.width = 1 << 20;
+    CHECK_THROWS_WITH(R.Render(huge, Isometry3::Identity(), {&inst, 1}, &img), Catch::Contains("camera.width"));
+    REQUIRE(R.Render(CameraIntrinsics{}, Isometry3::Identity(), {&inst, 1}, &img).status == RenderStatus::kOk);
+    CHECK_THROWS_WITH(DepthToCloud(img, CameraIntrinsics::D435_848x480(), Isometry3::Identity()),
+                      Catch::Contains("depth.width"));
+    const std::uint16_t keep[1] = {1};
+    CHECK_THROWS_WITH(DepthToCloud(img, CameraIntrinsics{}, Isometry3::Identity(), keep), Catch::Contains("keep_ids"));
   }
   SECTION("empty scene, empty mesh, camera looking away: status, valid image") {
     const TriangleMesh empty;

@@ -74,6 +74,26 @@ TEST_CASE("figure: green current shape, red desired overlay, lattice, written as
   CHECK(bytes.compare(1, 3, "PNG") == 0);
   CHECK(BigEndian32(bytes, 16) == 320u);
   CHECK_THROWS(fr.Render(K, X_WC, meshes, {}, [] { FigureOptions o; o.supersample = 9; return o; }(), &img));
+
+  // Wireframe: the sphere's centre pixel shows the background through the mesh more than not.
+  const TriangleMesh coarse = MakeSphere(0.1, 4, 6);
+  FigureMesh wire{&coarse, Isometry3::Identity(), kCurrentGreen, true};
+  FigureOptions one;
+  one.supersample = 1;
+  fr.Render(K, X_WC, {&wire, 1}, {}, one, &img);
+  int green = 0, white = 0;
+  for (int v = int(c.y()) - 20; v < int(c.y()) + 20; ++v)
+    for (int u = int(c.x()) - 20; u < int(c.x()) + 20; ++u) {
+      const Eigen::Vector3i p = px(u, v);
+      green += p.y() > p.x() + 50;
+      white += p == Eigen::Vector3i(255, 255, 255);
+    }
+  INFO("wireframe: " << green << " green, " << white << " white px");
+  CHECK(green > 50);
+  CHECK(white > green);
+  FigureGraph bad_graph = lattice;
+  bad_graph.edges(0, 0) = 99;
+  CHECK_THROWS_WITH(fr.Render(K, X_WC, {}, {&bad_graph, 1}, FigureOptions{}, &img), Catch::Contains("edges"));
 }
 
 TEST_CASE("export: binary PCD (organised and not) and 16-bit millimetre PNG", "[render][export]") {
