@@ -38,7 +38,7 @@ CaptureResult DepthCamera::Capture(const Isometry3& X_WC, std::span<const MeshIn
   const auto t0 = Clock::now();
   noise_.Apply(clean_, cfg_.K, cfg_.seed, frame_index, &noisy_);
   const auto t1 = Clock::now();
-  bp_.ToOrganised(noisy_, cfg_.K, X_WC, &organised_);
+  if (cfg_.organised_cloud) bp_.ToOrganised(noisy_, cfg_.K, X_WC, &organised_);
   bp_.ToUnorganised(noisy_, cfg_.K, X_WC, &cloud_, cfg_.keep_ids);
   const auto t2 = Clock::now();
   res.timings.noise_ms = ms(t0, t1);

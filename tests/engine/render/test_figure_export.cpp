@@ -159,6 +159,13 @@ TEST_CASE("DepthCamera: default pose, id filter, determinism, timings", "[render
   cam3.Capture(DefaultCameraPose(), scene, 0);
   CHECK(!(cam3.cloud().p_W.cols() == first.cols() && cam3.cloud().p_W == first));  // other seed differs
 
+  DepthCameraConfig lean = cfg;
+  lean.organised_cloud = false;
+  DepthCamera cam4(lean);
+  cam4.Capture(DefaultCameraPose(), scene, 0);
+  CHECK(cam4.cloud().p_W == first);
+  CHECK(cam4.organised_cloud().Size() == 0);
+
   DepthCameraConfig bad = cfg;
   bad.want_ids = false;
   CHECK_THROWS_WITH(DepthCamera(bad), Catch::Contains("want_ids"));

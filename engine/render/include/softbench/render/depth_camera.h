@@ -19,6 +19,7 @@ struct DepthCameraConfig {
   std::uint64_t seed = 0;        ///< noise seed; frame index comes with each Capture
   bool want_ids = true;          ///< render the mesh-id attachment (needed for keep_ids)
   std::vector<std::uint16_t> keep_ids;  ///< if not empty, the unorganised cloud keeps only these ids
+  bool organised_cloud = true;   ///< also fill organised_cloud() (0.1 ms at 424×240, 0.5 ms at 848×480)
   void Validate(const std::string& prefix = "camera") const;
 };
 
@@ -50,7 +51,8 @@ class DepthCamera {
 
   const DepthImage& clean_depth() const { return clean_; }  ///< exact render
   const DepthImage& depth() const { return noisy_; }        ///< after noise (= clean if noise off)
-  const PointCloud& organised_cloud() const { return organised_; }  ///< world frame, NaN invalid
+  const PointCloud& organised_cloud() const { return organised_; }  ///< world frame, NaN invalid; empty if
+                                                                    ///< config.organised_cloud is false
   const PointCloud& cloud() const { return cloud_; }  ///< world frame, finite, filtered by keep_ids
 
  private:
