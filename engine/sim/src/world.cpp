@@ -634,9 +634,8 @@ void SimWorld::SetNodeState(const Points& x_W, const Points& v_W) {
     btSoftBody::Node& n = I.node(i);
     n.m_x = n.m_q = Bt(x_W.col(i));
     n.m_v = n.m_vn = Bt(v_W.col(i));
-    I.x.col(i) = x_W.col(i);
-    I.v.col(i) = v_W.col(i);
   }
+  I.ReadBack();  // an injected state is checked like a step result
 }
 
 }  // namespace sb::sim

@@ -62,3 +62,30 @@ TEST_CASE("foam cylinder cantilever sag is monotone in E", "[sim][sag][slow]") {
 TEST_CASE("convoluted foam cantilever sag is monotone in E", "[sim][sag][slow]") {
   CheckMonotone(ObjectKind::kConvolutedFoam, SagFixture::kCantilever, 3e4);
 }
+
+TEST_CASE("a two-decade stiffness sweep never diverges under a gripper command", "[sim][stability][slow]") {
+  for (ObjectKind kind : {ObjectKind::kRope, ObjectKind::kString, ObjectKind::kCloth, ObjectKind::kPaper,
+                          ObjectKind::kFoamBlock, ObjectKind::kShoeSole, ObjectKind::kFoamCylinder,
+                          ObjectKind::kConvolutedFoam}) {
+    for (double factor : {0.1, 10.0}) {
+      ObjectSpec spec = DefaultSpec(kind);
+      SetStiffness(&spec, factor * Stiffness(spec));
+      INFO(ToString(kind) << " " << StiffnessName(kind) << " = " << Stiffness(spec));
+      SimWorld w(spec);
+      for (int end = 0; end < 2; ++end) {
+        const auto nodes = SagGripNodes(spec, w.mesh(), end, 0.0);
+        Isometry3 X = Isometry3::Identity();
+        Vec3 c = Vec3::Zero();
+        for (int i : nodes) c += w.mesh().rest_nodes_W.col(i);
+        X.translation() = c / nodes.size();
+        w.AddGripper({"end" + std::to_string(end), X, GraspSelector{nodes, 0, 0.0}});
+      }
+      // the notes' command: 5 cm/s + 0.3 rad/s at one end, mirrored at the other, 0.3 s
+      w.SetAllGripperTwists({Twist{Vec3(0, 0, 0.05), Vec3(0, 0.3, 0)}, Twist{Vec3(-0.05, 0, 0.05), Vec3(0, -0.3, 0)}});
+      const StepResult r = w.Advance(0.3);
+      INFO(r.BriefReport());
+      CHECK(r.status == SimStatus::kOk);
+      CHECK(w.NodePositions().allFinite());
+    }
+  }
+}

@@ -221,10 +221,36 @@ TEST_CASE("a runaway state injected by the caller is caught as divergence", "[si
   REQUIRE(w.Advance(0.05).ok());  // negative control: normal stepping is ok
   Points v = w.NodeVelocities();
   v.col(w.NumNodes() - 1) = Vec3(0, 0, 1e4);
-  w.SetNodeState(w.NodePositions(), v);
-  const StepResult r = w.Advance(w.options().dt);
+  w.SetNodeState(w.NodePositions(), v);  // caught at once (speed bound) ...
+  CHECK(w.status() == SimStatus::kDiverged);
+  const StepResult r = w.Advance(w.options().dt);  // ... and the world refuses to step
   CHECK(r.status == SimStatus::kDiverged);
+  CHECK(r.steps == 0);
   CHECK(w.NodePositions().allFinite());
+}
+
+TEST_CASE("inverted tets beyond the bound are reported as divergence", "[sim][divergence]") {
+  SimWorld w(FoamBlockSpec());
+  HoldEnd(&w, "left", 0);
+  // mirror every free node through a plane across the block: every free tet inverts
+  Points x = w.NodePositions();
+  for (int i = 0; i < x.cols(); ++i) x(1, i) = -x(1, i);
+  const Points before = w.NodePositions();
+  w.SetNodeState(x, Points::Zero(3, x.cols()));
+  CHECK(w.status() == SimStatus::kDiverged);
+  const StepResult r = w.Advance(w.options().dt);
+  INFO(r.BriefReport());
+  CHECK(r.status == SimStatus::kDiverged);
+  CHECK_THAT(r.message, Catch::Contains("tets inverted"));
+  CHECK((w.NodePositions() - before).norm() == 0.0);  // the last valid state is kept
+  // negative control: a small, non-inverting perturbation is accepted
+  SimWorld ok(FoamBlockSpec());
+  HoldEnd(&ok, "left", 0);
+  Points y = ok.NodePositions();
+  y(2, y.cols() - 1) += 1e-4;
+  ok.SetNodeState(y, Points::Zero(3, y.cols()));
+  CHECK(ok.status() == SimStatus::kOk);
+  CHECK(ok.NodePositions()(2, y.cols() - 1) == y(2, y.cols() - 1));
 }
 
 TEST_CASE("truth interface: surface and samples follow the nodes", "[sim][truth]") {

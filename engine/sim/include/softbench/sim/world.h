@@ -171,7 +171,9 @@ class SimWorld {
   /// Max free-node speed [m/s] (grasped nodes excluded).
   double MaxFreeSpeed() const;
   /// Overwrites node positions and velocities (e.g. perturbing for finite differences).
-  /// Grasped nodes keep being snapped to their grippers on the next step.
+  /// Grasped nodes are left on their grippers. The new state is checked like a step
+  /// result: if it is runaway or has too many inverted tets, status() becomes kDiverged
+  /// and the previous state is kept.
   void SetNodeState(const Points& x_W, const Points& v_W);
 
  private:
