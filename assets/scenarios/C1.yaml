@@ -23,6 +23,6 @@ servo:
   region: {kind: outer_surface}
   jacobian: numeric
   action_mask: full
-  gain: 0.4
+  gain: 1.0
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

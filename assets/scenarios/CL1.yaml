@@ -19,6 +19,6 @@ initial_path:
       grippers:
         - {translate: [-0.03, 0.02, -0.02]}
         - {translate: [0.03, -0.02, 0.0]}
-servo: {action_mask: translation, gain: 0.4}
+servo: {action_mask: translation, gain: 1.0}
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.2], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.008}

@@ -22,6 +22,6 @@ initial_path:
 servo:
   region: {kind: quarter, axis: 0}
   action_mask: translation
-  gain: 0.25
+  gain: 0.6
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

@@ -28,6 +28,6 @@ initial_path:
 servo:
   region: {kind: sections, axis: 0, of: 4, sections: [2, 3]}
   action_mask: full
-  gain: 0.25
+  gain: 0.6
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

@@ -19,6 +19,6 @@ initial_path:
       grippers:
         - {translate: [-0.04, -0.05, -0.03]}
         - {translate: [0.04, 0.04, -0.02]}
-servo: {action_mask: translation, gain: 0.4}
+servo: {action_mask: translation, gain: 1.0}
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

@@ -17,6 +17,6 @@ initial_path:
 servo:
   region: {kind: sections, axis: 0, of: 5, sections: [2, 4], half_axis: 1, half_side: 1}
   action_mask: translation
-  gain: 0.25
+  gain: 0.6
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

@@ -20,6 +20,6 @@ initial_path:
       grippers:
         - {translate: [0, 0, 0], rotate: [-2.6, 0, 0]}
         - {translate: [0, 0, 0], rotate: [-2.6, 0, 0]}
-servo: {action_mask: full, gain: 0.4, max_angular_speed: 0.6}
+servo: {action_mask: full, gain: 1.0, max_angular_speed: 0.6}
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 30, threshold: 0.005}

@@ -19,6 +19,6 @@ initial_path:
       grippers:
         - {rotate: [0.9, 0, 0]}
         - {rotate: [-0.9, 0, 0]}
-servo: {action_mask: full, gain: 0.4}
+servo: {action_mask: full, gain: 1.0}
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.004}

@@ -19,6 +19,6 @@ initial_path:
       grippers:
         - {translate: [-0.02, 0.02, -0.02], rotate: [0.8, 0.5, 0.2]}
         - {translate: [0.02, -0.02, -0.02], rotate: [-0.8, -0.5, 0.2]}
-servo: {action_mask: full, gain: 0.4}
+servo: {action_mask: full, gain: 1.0}
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}
