@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 #include <Eigen/SparseLU>
 #include <chrono>
+#include <cmath>
 
 #include "softbench/common/check.h"
 #include "softbench/servo/grasp.h"
@@ -39,7 +40,10 @@ bool PaperHessian(const lattice::LatticeModel& model, const Points& s, const lat
     }
     const Mat3 AtA = A.transpose() * A;
     const Eigen::PartialPivLU<Mat3> lu(AtA);
-    if (!(std::abs(AtA.determinant()) > 1e-300)) ok = false;
+    // Relative singularity test: a one-ring collapsed onto a line through the origin (or to a
+    // point) makes A_iᵀA_i rank deficient.
+    const double n3 = std::pow(AtA.norm(), 3);
+    if (!(std::abs(AtA.determinant()) > 1e-12 * n3)) ok = false;
     M[i] = lu.solve(A.transpose());
   }
   std::vector<Eigen::Triplet<double>> trip;

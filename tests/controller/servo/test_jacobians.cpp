@@ -223,3 +223,44 @@ TEST_CASE("paper reproduces eq. (16)-(24) on small hand-checkable lattices", "[j
     CHECK(RelErr(MakeJacobian("exact", m, p)->Compute(Input(eq)).J_sg, J24) > 1e-3);
   }
 }
+
+TEST_CASE("Jacobians on degenerate or non-finite input: statuses and finite (zero) matrices", "[jacobian]") {
+  const LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const NodePartition p = MakePartition(m, sc.gripped, {}, true);
+  Equilibrium collapsed;
+  collapsed.s = Points::Zero(3, m.NumNodes());
+  collapsed.s.colwise() += Vec3(0.1, 0.2, 0.3);  // every node at one point
+  collapsed.X_WG = sc.X_WG;
+  ComputeRotations(m, collapsed.s, &collapsed.R);
+  Equilibrium nan = collapsed;
+  nan.s = m.RestNodes();
+  nan.s(0, 3) = std::nan("");
+  Equilibrium noisy = MakeEquilibrium(m, sc, Deform::kBent, 0.5);
+  std::mt19937 rng(2);
+  std::normal_distribution<double> n(0.0, 0.002);
+  for (int k = 0; k < noisy.s.size(); ++k) noisy.s.data()[k] += n(rng);  // a tracked, non-equilibrium shape
+  ComputeRotations(m, noisy.s, &noisy.R);
+  NumericJacobianOptions no;
+  no.per_node = false;
+  no.solve.max_iterations = 50;  // keep the collapsed case cheap
+  JacobianOptions o;
+  o.numeric = no;
+  for (const std::string name : {"paper", "exact", "laplacian", "diminishing-rigidity", "numeric"}) {
+    INFO(name);
+    auto J = MakeJacobian(name, m, p, o);
+    const JacobianResult rn = J->Compute(Input(nan));
+    CHECK(rn.status == JacobianStatus::kNonFinite);
+    CHECK(rn.J_sp.allFinite());
+    CHECK(rn.J_sp.rows() == 3 * static_cast<int>(p.servoed.size()));
+    const JacobianResult rc = J->Compute(Input(collapsed));
+    CHECK(rc.J_sp.allFinite());
+    CHECK(rc.J_sg.allFinite());
+    if (name == "paper" || name == "exact") CHECK(rc.status == JacobianStatus::kSingular);
+    if (name != "numeric") {
+      const JacobianResult rq = J->Compute(Input(noisy));
+      CHECK(rq.status == JacobianStatus::kOk);
+      CHECK(rq.J_sp.allFinite());
+    }
+  }
+}
