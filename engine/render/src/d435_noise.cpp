@@ -104,13 +104,15 @@ namespace {
 struct RowParams {
   float fB, thr, fx, fy, cx, inv_fx, dv, rv, hv, tan2_cap, cos2_start, slant_k;
   float fit_w, c0, c2, z0, sd0, scale, zmin, zmax, q, inv_q, wa, wf;
+  float band_fB;  // f·B if the left invalid band is on, else 0
 };
 constexpr std::int32_t kEdge = 1, kGraze = 2;
 
 // Pass 1 of the noise (vectorised by GCC -O3 -fno-trapping-math with SSE2: plain loads, selects,
 // no calls; loop-invariant choices are template parameters, else GCC sees control flow): for
 // pixels [u0, u1) of one row, the noisy Z of a smooth surface with slant-scaled σ, and the
-// edge / grazing-candidate flags. hu = 0.5 for central differences (1 at the image border,
+// edge / grazing-candidate flags; 0 and no flags where the pixel has no return, lies in the left
+// band or in an occlusion shadow (sh ≠ 0). hu = 0.5 for central differences (1 at the image border,
 // where the missing neighbour is replaced by the pixel itself).
 // For a plane n·p = h, 1/Z is affine in (u, v): ∂(1/Z)/∂u = n_x/(f_x h), ∂(1/Z)/∂v = n_y/(f_y h),
 // so the normal (up to scale) is (f_x g_u, f_y g_v, 1/Z − (u−c_x) g_u − (v−c_y) g_v), n·ray = 1/Z.
@@ -119,13 +121,15 @@ void SmoothRow(const RowParams& P, int u0, int u1, const float* __restrict zl_, 
                const float* __restrict zr_, const float* __restrict zu_, const float* __restrict zd_,
                const float* __restrict il_, const float* __restrict ic, const float* __restrict ir_,
                const float* __restrict iu_, const float* __restrict id_, const float* __restrict S,
-               const float* __restrict F, float hu, float* __restrict out_z, std::int32_t* __restrict out_f) {
+               const float* __restrict F, const std::int32_t* __restrict sh, float hu, float* __restrict out_z,
+               std::int32_t* __restrict out_f) {
   const float fB = P.fB, thr = P.thr, fx = P.fx, fy = P.fy, cx = P.cx, inv_fx = P.inv_fx, dv = P.dv, rv = P.rv,
               hv = P.hv, cap = P.tan2_cap, cos2s = P.cos2_start, sk = P.slant_k, fit_w = P.fit_w, c0 = P.c0,
               c2 = P.c2, z0 = P.z0, sd0 = P.sd0, scale = P.scale, zmin = P.zmin, zmax = P.zmax, q = P.q,
-              inv_q = P.inv_q, wa = P.wa, wf = P.wf;
+              inv_q = P.inv_q, wa = P.wa, wf = P.wf, band_fB = P.band_fB;
   for (int u = u0; u < u1; ++u) {
     const float Z = zc[u], iz = ic[u], zl = zl_[u], zr = zr_[u], zu = zu_[u], zd = zd_[u];
+    const bool valid = (Z > 0.f) & !(static_cast<float>(u) < band_fB * iz) & (sh[u] == 0);
     // Bitwise & (not &&): no short-circuit control flow.
     const bool smooth = (zl > 0.f) & (zr > 0.f) & (zu > 0.f) & (zd > 0.f) & (std::abs(zl - Z) <= thr) &
                         (std::abs(zr - Z) <= thr) & (std::abs(zu - Z) <= thr) & (std::abs(zd - Z) <= thr);
@@ -149,8 +153,9 @@ void SmoothRow(const RowParams& P, int u0, int u1, const float* __restrict zl_, 
     ok = ok & (Zm <= zmax);
     Zm = ok ? Zm : 0.f;  // keeps Zm / q far below 2^31 for the rounding
     if constexpr (kQuant) Zm = static_cast<float>(static_cast<std::int32_t>(Zm * inv_q + 0.5f)) * q;  // floor, Zm ≥ 0
-    out_z[u] = (ok & (Zm >= zmin) & (Zm <= zmax)) ? Zm : 0.f;
-    out_f[u] = static_cast<std::int32_t>(!smooth) * kEdge | static_cast<std::int32_t>(graze) * kGraze;
+    out_z[u] = (valid & ok & (Zm >= zmin) & (Zm <= zmax)) ? Zm : 0.f;
+    out_f[u] = static_cast<std::int32_t>(valid) * (static_cast<std::int32_t>(!smooth) * kEdge |
+                                                   static_cast<std::int32_t>(graze) * kGraze);
   }
 }
 
@@ -265,33 +270,6 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
     const float hv = (v > 0 && v + 1 < H) ? 0.5f : 1.f;
     const float dv = static_cast<float>(v) - cy, rv = dv * inv_fy;
 
-    // Pass 1 (vectorised): per pixel, the noisy Z of a smooth surface with slant-scaled σ, and
-    // the edge / grazing-candidate flags. For a plane n·p = h, 1/Z is affine in (u, v):
-    // ∂(1/Z)/∂u = n_x/(f_x h), ∂(1/Z)/∂v = n_y/(f_y h), so the normal (up to scale) is
-    // (f_x g_u, f_y g_v, 1/Z − (u−c_x) g_u − (v−c_y) g_v), and n·ray = 1/Z.
-    float* rz = row_z_.data();
-    std::int32_t* rf = row_flags_.data();
-    RowParams P{fB, thr, fx, fy, cx, inv_fx, dv, rv, hv, tan2_cap, cos2_start, slant_k,
-                fit_w, c0, c2, z0, sd0, scale, zmin, zmax, q, inv_q, wa, wf};
-    const float* Sr = axial ? S + row : nullptr;
-    const float* Fr = axial ? F + row : nullptr;
-    auto Run = [&](int u0, int u1, int dl, int dr, float hu) {  // neighbours at u + dl, u + dr
-      auto Go = [&](auto kernel) {
-        kernel(P, u0, u1, zr + dl, zr, zr + dr, zup, zdn, ir + dl, ir, ir + dr, iup, idn, Sr, Fr, hu, rz, rf);
-      };
-      if (axial && q > 0.f) Go(SmoothRow<true, true>);
-      else if (axial) Go(SmoothRow<true, false>);
-      else if (q > 0.f) Go(SmoothRow<false, true>);
-      else Go(SmoothRow<false, false>);
-    };
-    if (W == 1) {
-      Run(0, 1, 0, 0, 1.f);
-    } else {
-      Run(0, 1, 0, 1, 1.f);
-      Run(1, W - 1, -1, 1, 0.5f);
-      Run(W - 1, W, -1, 0, 1.f);
-    }
-
     if (shadows) {
       // The right imager sees pixel u at u − d(u). Scanning right to left, u is hidden from it if
       // a surface further right lands at or left of that position (left-right order violated).
@@ -307,25 +285,49 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
       }
     }
 
-    // Pass 2 (scalar): invalidation, and the rare edge / grazing pixels.
+    // Pass 1 (vectorised): every pixel as if smooth, plus flags for the rare special ones.
+    float* rz = row_z_.data();
+    std::int32_t* rf = row_flags_.data();
+    RowParams P{fB, thr, fx, fy, cx, inv_fx, dv, rv, hv, tan2_cap, cos2_start, slant_k,
+                fit_w, c0, c2, z0, sd0, scale, zmin, zmax, q, inv_q, wa, wf, left_band ? fB : 0.f};
+    const float* Sr = axial ? S + row : nullptr;
+    const float* Fr = axial ? F + row : nullptr;
+    const std::int32_t* sh = shadow_.data();
+    auto Run = [&](int u0, int u1, int dl, int dr, float hu) {  // neighbours at u + dl, u + dr
+      auto Go = [&](auto kernel) {
+        kernel(P, u0, u1, zr + dl, zr, zr + dr, zup, zdn, ir + dl, ir, ir + dr, iup, idn, Sr, Fr, sh, hu, rz, rf);
+      };
+      if (axial && q > 0.f) Go(SmoothRow<true, true>);
+      else if (axial) Go(SmoothRow<true, false>);
+      else if (q > 0.f) Go(SmoothRow<false, true>);
+      else Go(SmoothRow<false, false>);
+    };
+    if (W == 1) {
+      Run(0, 1, 0, 0, 1.f);
+    } else {
+      Run(0, 1, 0, 1, 1.f);
+      Run(1, W - 1, -1, 1, 0.5f);
+      Run(W - 1, W, -1, 0, 1.f);
+    }
+
+    // Pass 2: copy the row, then the flagged (edge / grazing) pixels, then random dropout.
+    std::copy(rz, rz + W, Zo + row);
+    if (id_out)
+      for (int u = 0; u < W; ++u) id_out[row + u] = rz[u] > 0.f ? id_in[row + u] : 0;
     for (int u = 0; u < W; ++u) {
+      const std::int32_t f = rf[u];
+      if (f == 0) continue;
       const std::size_t k = row + u;
-      const bool dropped = k == next_drop;  // advanced for every pixel, valid or not
-      if (dropped) next_drop = NextDropout(k);
-      const float Z = zr[u];
-      float out = 0;
+      float out = rz[u];
       std::size_t src = k;  // pixel whose surface is reported (moves with edge jitter)
-      do {
-        if (!(Z > 0.f) || dropped) break;
-        if (left_band && static_cast<float>(u) < fB * ir[u]) break;
-        if (shadows && shadow_[u]) break;
-        const std::int32_t f = rf[u];
-        if (f & kEdge) {
-          // Depth edge (or a hole next to the pixel): the gradient is meaningless, so no slant or
-          // grazing term, the fronto-parallel σ. With edge effects on, also dropped with
-          // p = edge_dropout, else depth sampled at a jittered pixel (lateral noise).
+      if (f & kEdge) {
+        // Depth edge (or a hole next to the pixel): the gradient is meaningless, so no slant or
+        // grazing term, the fronto-parallel σ. With edge effects on, also dropped with
+        // p = edge_dropout, else depth sampled at a jittered pixel (lateral noise).
+        out = 0;
+        do {
           if (edges && detail::Uniform24(detail::Hash(key_misc, k)) < edge_drop) break;
-          float Zs = Z, izs = ir[u];
+          float Zs = zr[u], izs = ir[u];
           if (edges && jitter > 0) {
             double n1, n2;
             detail::BoxMuller(detail::Hash(key_jit, k), &n1, &n2);
@@ -337,23 +339,24 @@ void D435Noise::Apply(const DepthImage& clean, const CameraIntrinsics& K, std::u
             if (!(Zs > 0.f)) break;
           }
           out = MeasureEdge(Zs, izs, k);
-          break;
-        }
-        if (f & kGraze) {
-          const float iz = ir[u];
-          const float il = u > 0 ? ir[u - 1] : iz, irr = u + 1 < W ? ir[u + 1] : iz;
-          const float hu = (u > 0 && u + 1 < W) ? 0.5f : 1.f;
-          const double gu = (irr - il) * hu, gv = (idn[u] - iup[u]) * hv;
-          const double du = u - K.cx, ru = du / K.fx;
-          const double nx = K.fx * gu, ny = K.fy * gv, nz = iz - du * gu - dv * gv;
-          const double c = iz / std::sqrt((nx * nx + ny * ny + nz * nz) * (ru * ru + double(rv) * rv + 1));
-          const double p = (std::acos(std::min(1.0, c)) - th0) / (th1 - th0);
-          if (static_cast<double>(detail::Hash(key_misc, k) & 0xffffff) * (1.0 / 16777216.0) < p) break;
-        }
-        out = rz[u];
-      } while (false);
+        } while (false);
+      } else if (f & kGraze) {
+        const float iz = ir[u];
+        const float il = u > 0 ? ir[u - 1] : iz, irr = u + 1 < W ? ir[u + 1] : iz;
+        const float hu = (u > 0 && u + 1 < W) ? 0.5f : 1.f;
+        const double gu = (irr - il) * hu, gv = (idn[u] - iup[u]) * hv;
+        const double du = u - K.cx, ru = du / K.fx;
+        const double nx = K.fx * gu, ny = K.fy * gv, nz = iz - du * gu - dv * gv;
+        const double c = iz / std::sqrt((nx * nx + ny * ny + nz * nz) * (ru * ru + double(rv) * rv + 1));
+        const double p = (std::acos(std::min(1.0, c)) - th0) / (th1 - th0);
+        if (static_cast<double>(detail::Hash(key_misc, k) & 0xffffff) * (1.0 / 16777216.0) < p) out = 0;
+      }
       Zo[k] = out;
       if (id_out) id_out[k] = out > 0.f ? id_in[src] : 0;
+    }
+    for (; next_drop < row + W; next_drop = NextDropout(next_drop)) {
+      Zo[next_drop] = 0;
+      if (id_out) id_out[next_drop] = 0;
     }
   }
 }

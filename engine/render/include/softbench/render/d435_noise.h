@@ -105,7 +105,7 @@ class D435Noise {
   std::uint64_t static_seed_ = 0;
   int static_w_ = -1, static_h_ = -1;
   std::vector<float> static_field_, frame_field_, white_, hpass_, inv_;  // inv_: 1/Z, 0 = invalid
-  std::vector<std::uint8_t> shadow_;  // one row of occlusion-shadow flags
+  std::vector<std::int32_t> shadow_;  // one row of occlusion-shadow flags (int32: read by the vector pass)
   std::vector<float> row_z_;          // one row: noisy Z assuming a smooth (non-edge) pixel, 0 = none
   std::vector<std::int32_t> row_flags_;  // one row: kEdge | kGrazeCandidate
   void MakeField(std::uint64_t key, int w, int h, std::vector<float>* out);
