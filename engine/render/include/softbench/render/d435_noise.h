@@ -16,7 +16,7 @@
 /// the 25-tap correlation blur the result is Gaussian to the eye; exact Box–Muller is used for
 /// the sparse edge jitter.
 ///
-/// Cost (thread CPU, median, render_bench scene, one core): 0.9 ms at 424×240, 3.3 ms at
+/// Cost (thread CPU, median, render_bench scene, one core): 0.8 ms at 424×240, 3.1 ms at
 /// 848×480 (a vectorised per-pixel pass, then a scalar pass for invalidation and the rare
 /// edge/grazing pixels; the per-frame noise field is about a quarter of it).
 #include <cstdint>
