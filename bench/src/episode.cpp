@@ -322,6 +322,7 @@ class Runner {
     for (size_t g = 0; g < X.size(); ++g) gp.push_back({static_cast<int>(g), X[g]});
     if (cr.status != render::RenderStatus::kOk || cr.num_points == 0) {
       row->track_status = "no_points";
+      lost_reason_ = "the camera saw no object pixel";
       ++lost_frames_;
     } else {
       const tracking::TrackResult tr = tracker_->Track(camera_->cloud(), X_WC_.translation(), gp, &view_);
@@ -335,12 +336,14 @@ class Runner {
       row->ms_arap = tr.ms.deformation;
       row->ms_track = tr.ms.total;
       track_ms_.push_back(tr.ms.total);
-      if (tr.status == tracking::TrackStatus::kTrackingLost || tr.status == tracking::TrackStatus::kSolveFailed)
+      if (tr.status == tracking::TrackStatus::kTrackingLost || tr.status == tracking::TrackStatus::kSolveFailed) {
         ++lost_frames_;
+        lost_reason_ = tr.reason;
+      }
       else
         lost_frames_ = 0;
     }
-    if (lost_frames_ > 15) throw EpisodeError("tracking_lost", "tracking lost for 15 frames: " + row->track_status);
+    if (lost_frames_ > 15) throw EpisodeError("tracking_lost", "tracking lost for 15 frames: " + lost_reason_);
 
     truth_ = world_->Evaluate(samples_);
     const double trk = Rms(tracker_->ObjectShape(), truth_);
@@ -607,6 +610,7 @@ class Runner {
   double frame_dt_ = 1.0 / 30, time_ = 0;
   std::uint64_t frame_ = 0;
   int lost_frames_ = 0;
+  std::string lost_reason_;
   bool last_servo_stalled_ = false;
   std::vector<std::vector<int>> gripped_;
   std::vector<int> servoed_, region_points_;
