@@ -41,7 +41,7 @@ int FindCorrespondences(const Points& p, const std::vector<int>& visible, const 
     const Vec3 pa = sc->pv.col(a);
     const int q = d_tree.Nearest(pa);
     Vec3 target = d.col(q);
-    if (sc->cnt[a] > 0) target = 0.5 * (target + sc->sum.col(a) / sc->cnt[a]);
+    if (o.two_way && sc->cnt[a] > 0) target = 0.5 * (target + sc->sum.col(a) / sc->cnt[a]);
     if ((target - pa).squaredNorm() > maxd2) continue;
     matched->push_back(visible[a]);
     targets->col(na++) = target;

@@ -23,20 +23,23 @@ Mat3 PolarSvd(const Mat3& F) {
   return U * svd.matrixV().transpose();
 }
 
-// Müller, Bender, Chentanez, Macklin (2016), "A robust method to extract the rotational part
-// of deformations": fixed-point iteration R <- exp(ω) R with ω = Σ_k r_k × f_k / |Σ_k r_k·f_k|,
-// whose fixed points have Rᵀ F symmetric (the polar rotation from a nearby start). Warm-started
-// from the previous frame it needs 1–3 iterations.
-Mat3 PolarIterative(const Mat3& F, Mat3 R) {
-  for (int it = 0; it < 30; ++it) {
-    const Vec3 num = R.col(0).cross(F.col(0)) + R.col(1).cross(F.col(1)) + R.col(2).cross(F.col(2));
-    const double den = std::abs(R.col(0).dot(F.col(0)) + R.col(1).dot(F.col(1)) + R.col(2).dot(F.col(2))) + 1e-300;
-    const Vec3 w = num / den;
-    const double a = w.norm();
-    if (a < 1e-13) break;
-    R = Eigen::AngleAxisd(a, w / a).toRotationMatrix() * R;
+// Polar rotation by Higham's scaled Newton iteration X <- (γX + X^{-T}/γ)/2, quadratically
+// convergent (5–8 iterations of a 3×3 inverse, ~10× cheaper than a 3×3 JacobiSVD). Only valid
+// for det F > 0 (else the orthogonal factor is a reflection): those, and any non-convergence,
+// fall back to the SVD.
+Mat3 PolarNewton(const Mat3& F) {
+  const double det = F.determinant();
+  if (!(det > 1e-12 * std::pow(F.norm(), 3))) return PolarSvd(F);
+  Mat3 X = F;
+  for (int it = 0; it < 20; ++it) {
+    const Mat3 Yt = X.inverse().transpose();
+    const double g = std::sqrt(Yt.norm() / X.norm());
+    const Mat3 Xn = 0.5 * (g * X + Yt / g);
+    const double d = (Xn - X).cwiseAbs().maxCoeff();
+    X = Xn;
+    if (d < 1e-13) return X;
   }
-  return R;
+  return PolarSvd(F);
 }
 
 }  // namespace
@@ -207,7 +210,6 @@ void LatticeFitter::Analyze() {
 void LatticeFitter::Rotations(const Points& s, lattice::Rotations* R) const {
   const lattice::LatticeModel& m = *model_;
   const int nl = m.NumNodes();
-  const bool warm = options_.fast_rotations && static_cast<int>(R->size()) == nl;
   if (static_cast<int>(R->size()) != nl) R->assign(nl, Mat3::Identity());
   const auto& off = m.NeighbourOffsets();
   const auto& idx = m.NeighbourIndices();
@@ -220,7 +222,7 @@ void LatticeFitter::Rotations(const Points& s, lattice::Rotations* R) const {
       F.noalias() += w[e] * (s.col(i) - s.col(j)) * (su.col(i) - su.col(j)).transpose();
     }
     if (!F.allFinite()) continue;
-    (*R)[i] = options_.fast_rotations ? PolarIterative(F, warm ? (*R)[i] : PolarSvd(F)) : PolarSvd(F);
+    (*R)[i] = options_.fast_rotations ? PolarNewton(F) : PolarSvd(F);
   }
 }
 

@@ -18,6 +18,7 @@ void IcpOptions::Validate(const std::string& prefix) const {
   if (!(point_weight >= 0) || !std::isfinite(point_weight))
     InvalidArgument(prefix + ".point_weight", point_weight, "must be finite and >= 0");
   if (min_pairs < 3) InvalidArgument(prefix + ".min_pairs", min_pairs, "must be >= 3");
+  if (max_points < 0) InvalidArgument(prefix + ".max_points", max_points, "must be >= 0 (0 = all)");
 }
 
 IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Points& dst, const PointKdTree& dst_tree,
@@ -33,13 +34,14 @@ IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Po
   res.X = X_init;
   res.ok = true;
   const double maxd2 = o.max_distance * o.max_distance;
+  const int stride = (o.max_points > 0 && count > o.max_points) ? (count + o.max_points - 1) / o.max_points : 1;
   for (int it = 0; it < o.max_iterations; ++it) {
     const Mat3 R = res.X.linear();
     const Vec3 t = res.X.translation();
     int np = 0;
     double sse = 0.0;
     Vec3 cx = Vec3::Zero(), cq = Vec3::Zero();
-    for (int a = 0; a < count; ++a) {
+    for (int a = 0; a < count; a += stride) {
       const Vec3 x = R * src.col(a) + t;
       double d2;
       const int j = dst_tree.Nearest(x, &d2);

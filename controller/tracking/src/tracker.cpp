@@ -1,5 +1,6 @@
 #include "softbench/tracking/tracker.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -42,7 +43,10 @@ void TrackerOptions::Validate(const std::string& prefix) const {
   icp.Validate(prefix + ".icp");
   correspondences.Validate(prefix + ".correspondences");
   fit.Validate(prefix + ".fit");
+  if (!(gripper_exclusion_radius >= 0) || !std::isfinite(gripper_exclusion_radius))
+    InvalidArgument(prefix + ".gripper_exclusion_radius", gripper_exclusion_radius, "must be finite and >= 0 [m]");
   if (min_cloud_points < 1) InvalidArgument(prefix + ".min_cloud_points", min_cloud_points, "must be >= 1");
+  if (correspondence_rounds < 1) InvalidArgument(prefix + ".correspondence_rounds", correspondence_rounds, "must be >= 1");
   if (min_matched_points < 1) InvalidArgument(prefix + ".min_matched_points", min_matched_points, "must be >= 1");
   if (normals_k < 3) InvalidArgument(prefix + ".normals_k", normals_k, "must be >= 3");
   if (!(normals_probe_radius > 0) || !std::isfinite(normals_probe_radius))
@@ -144,7 +148,17 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
   const bool use_roi = view != nullptr && cloud_W.IsOrganised() && view->K.width == cloud_W.width &&
                        view->K.height == cloud_W.height;
   if (use_roi) roi = ProjectBox(box, view->X_WC, view->K);
-  const int nd = filter_.Apply(cloud_W, box, options_.filter.voxel, &d_f_, use_roi ? &roi : nullptr);
+  int nd = filter_.Apply(cloud_W, box, options_.filter.voxel, &d_f_, use_roi ? &roi : nullptr);
+  if (options_.gripper_exclusion_radius > 0 && !grippers.empty()) {
+    const double r2 = options_.gripper_exclusion_radius * options_.gripper_exclusion_radius;
+    int kept = 0;
+    for (int a = 0; a < nd; ++a) {
+      bool near = false;
+      for (const GripperPose& gp : grippers) near = near || (d_f_.col(a) - gp.X_WG.translation()).squaredNorm() < r2;
+      if (!near) d_f_.col(kept++) = d_f_.col(a);
+    }
+    nd = kept;
+  }
   r.cloud_points = nd;
   if (nd < options_.min_cloud_points)
     return lost(TrackStatus::kTrackingLost, std::to_string(nd) + " cloud points in the crop box (all NaN or out of view?)");
@@ -168,40 +182,10 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
   const auto t2 = Clock::now();
   r.ms.visibility = Ms(t1, t2);
 
-  // 3. Rigid ICP of p_v to d_f, applied to s^c, p^c (and the rotations' warm start).
   s_work_ = s_c_;
   R_work_ = R_;
   p_work_ = p_c_;
-  if (options_.run_icp) {
-    const IcpResult icp = AlignRigid(p_vis_, &n_vis_, nv, d_f_, cloud_tree_, options_.icp, Isometry3::Identity(), &icp_scratch_);
-    r.icp_iterations = icp.iterations;
-    r.icp_rmse = icp.rmse;
-    r.icp_converged = icp.converged;
-    if (!icp.ok) return lost(TrackStatus::kTrackingLost, "ICP found " + std::to_string(icp.pairs) + " pairs");
-    const Mat3 Rx = icp.X.linear();
-    const Vec3 tx = icp.X.translation();
-    s_work_ = (Rx * s_work_).colwise() + tx;
-    p_work_ = (Rx * p_work_).colwise() + tx;
-    for (auto& Ri : R_work_) Ri = Rx * Ri;
-    // Visible set after the registration (§IV-B, last paragraph): re-test the rotated normals.
-    n_c_ = Rx * n_c_;
-    nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);
-  }
-  const auto t3 = Clock::now();
-  r.ms.icp = Ms(t2, t3);
-  r.visible_points = nv;
-
-  // 4. Correspondences.
-  const int na = FindCorrespondences(p_work_, visible_, d_f_, nd, cloud_tree_, options_.correspondences, &matched_,
-                                     &targets_, &corr_scratch_);
-  r.matched_points = na;
-  r.matched_fraction = nv > 0 ? static_cast<double>(na) / nv : 0.0;
-  const auto t4 = Clock::now();
-  r.ms.correspondences = Ms(t3, t4);
-  if (na < options_.min_matched_points)
-    return lost(TrackStatus::kTrackingLost, std::to_string(na) + " matched points");
-
-  // 5. Deformation, with the nodes of the grippers present in this frame known.
+  // Known nodes of the grippers present in this frame.
   known_nodes_.clear();
   int nk = 0;
   for (const GripperPose& gp : grippers) {
@@ -220,18 +204,71 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
     }
   }
   fitter_.SetKnownNodes(known_nodes_);
-  const LatticeFitResult fit = fitter_.Fit(matched_, targets_, known_pos_, &s_work_, &R_work_);
-  r.flipflop_iterations = fit.iterations;
-  r.flipflop_change = fit.last_change;
-  const auto t5 = Clock::now();
-  r.ms.deformation = Ms(t4, t5);
-  if (fit.status == FitStatus::kSolveFailed || !s_work_.allFinite())
-    return lost(TrackStatus::kSolveFailed, "sparse factorisation/solve failed");
+
+  // Known nodes first pre-align the shape rigidly (Kabsch on the held nodes): the grippers
+  // pin the DOFs that the surface leaves unobservable (a rope's slide along its axis).
+  if (nk >= 3) {
+    const Points src = s_work_(Eigen::all, known_nodes_);
+    const Eigen::Matrix4d T = Eigen::umeyama(src, known_pos_, false);
+    if (T.allFinite()) {
+      const Mat3 Rk = T.block<3, 3>(0, 0);
+      const Vec3 tk = T.block<3, 1>(0, 3);
+      s_work_ = (Rk * s_work_).colwise() + tk;
+      p_work_ = (Rk * p_work_).colwise() + tk;
+      n_vis_.leftCols(nv) = Rk * n_vis_.leftCols(nv);
+      p_vis_.leftCols(nv) = (Rk * p_vis_.leftCols(nv)).colwise() + tk;
+      n_c_ = Rk * n_c_;
+      for (auto& Ri : R_work_) Ri = Rk * Ri;
+    }
+  }
+
+  // 3. Rigid ICP of p_v to d_f, applied to s^c, p^c (and the rotations' warm start).
+  if (options_.run_icp) {
+    const IcpResult icp = AlignRigid(p_vis_, &n_vis_, nv, d_f_, cloud_tree_, options_.icp, Isometry3::Identity(), &icp_scratch_);
+    r.icp_iterations = icp.iterations;
+    r.icp_rmse = icp.rmse;
+    r.icp_converged = icp.converged;
+    if (!icp.ok) return lost(TrackStatus::kTrackingLost, "ICP found " + std::to_string(icp.pairs) + " pairs");
+    const Mat3 Rx = icp.X.linear();
+    const Vec3 tx = icp.X.translation();
+    s_work_ = (Rx * s_work_).colwise() + tx;
+    p_work_ = (Rx * p_work_).colwise() + tx;
+    for (auto& Ri : R_work_) Ri = Rx * Ri;
+    // Visible set after the registration (§IV-B, last paragraph): re-test the rotated normals.
+    n_c_ = Rx * n_c_;
+    nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);
+  }
+  r.ms.icp = Ms(t2, Clock::now());
+  r.visible_points = nv;
+  bool converged = false;
+
+  for (int round = 0; round < options_.correspondence_rounds; ++round) {
+    // 4. Correspondences.
+    const auto t3 = Clock::now();
+    if (round > 0) model_.Embed(s_work_, &p_work_);
+    const int na = FindCorrespondences(p_work_, visible_, d_f_, nd, cloud_tree_, options_.correspondences, &matched_,
+                                       &targets_, &corr_scratch_);
+    r.matched_points = na;
+    r.matched_fraction = nv > 0 ? static_cast<double>(na) / nv : 0.0;
+    const auto t4 = Clock::now();
+    r.ms.correspondences += Ms(t3, t4);
+    if (na < options_.min_matched_points)
+      return lost(TrackStatus::kTrackingLost, std::to_string(na) + " matched points");
+
+    // 5. Deformation.
+    const LatticeFitResult fit = fitter_.Fit(matched_, targets_, known_pos_, &s_work_, &R_work_);
+    r.flipflop_iterations += fit.iterations;
+    r.flipflop_change = fit.last_change;
+    r.ms.deformation += Ms(t4, Clock::now());
+    if (fit.status == FitStatus::kSolveFailed || !s_work_.allFinite())
+      return lost(TrackStatus::kSolveFailed, "sparse factorisation/solve failed");
+    converged = fit.status == FitStatus::kConverged;
+  }
 
   s_c_ = s_work_;
   R_ = R_work_;
   model_.Embed(s_c_, &p_c_);
-  r.status = fit.status == FitStatus::kConverged ? TrackStatus::kOk : TrackStatus::kNotConverged;
+  r.status = converged ? TrackStatus::kOk : TrackStatus::kNotConverged;
   r.ms.total = Ms(t0, Clock::now());
   return r;
 }

@@ -22,7 +22,12 @@ struct ScriptOptions {
   SensorNoise noise;
   uint32_t seed = 1;
   Isometry3 start_error = Isometry3::Identity();  ///< tracker starts at start_error · true pose
-  bool occluder = false;            ///< a 4 cm gripper-like box between camera and one end
+  /// A 3 cm gripper-like box over the +x end (at the +x gripper, 2.5 cm towards the camera):
+  /// it occludes the object and its own points enter the cloud.
+  bool occluder = false;
+  /// Two grippers hold the object 2 cm from its x ends (paper §IV-D: their 8 nearest lattice
+  /// nodes become known nodes, posed by the true local frame of the deformed object there).
+  bool grippers = false;
   tracking::TrackerOptions tracker;
 };
 
@@ -44,6 +49,26 @@ inline Isometry3 ObjectPose(const ScriptOptions& o, int k) {
   return X;
 }
 
+/// The true pose of a gripper holding the object at rest-frame x-coordinate x at frame k:
+/// origin on the deformed x axis, orientation the polar factor of the map's Jacobian.
+inline Isometry3 GripperPoseAt(const ScriptOptions& o, int k, double x) {
+  const double a = std::min(1.0, static_cast<double>(k) / std::max(1, o.ramp_frames));
+  const BendTwist phi{a * o.bend, a * o.twist};
+  const double h = 1e-4;
+  Mat3 J;
+  for (int c = 0; c < 3; ++c) {
+    Vec3 d = Vec3::Zero();
+    d(c) = h;
+    J.col(c) = (phi.Apply(Vec3(Vec3(x, 0, 0) + d)) - phi.Apply(Vec3(Vec3(x, 0, 0) - d))) / (2 * h);
+  }
+  const Eigen::JacobiSVD<Mat3> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Isometry3 X = ObjectPose(o, k);
+  Isometry3 G = Isometry3::Identity();
+  G.linear() = X.linear() * svd.matrixU() * svd.matrixV().transpose();
+  G.translation() = X * phi.Apply(Vec3(x, 0, 0));
+  return G;
+}
+
 inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
                               const std::function<void(int, tracking::Tracker&)>& per_frame = {}) {
   const lattice::LatticeModel model = lattice::LatticeModel::Build(f.p_u, DefaultOptions(f));
@@ -63,17 +88,25 @@ inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
     const Points truth = X * phi.Apply(f.p_u);
     std::vector<const Points*> surfaces = {&dense_W};
     if (o.occluder) {
-      // Over the +x end of the object, 4 cm towards the camera.
-      const Vec3 end = X * phi.Apply(Vec3(f.p_u.row(0).maxCoeff() - 0.03, 0, 0));
-      const Vec3 towards = (cam.Centre() - end).normalized() * 0.06;
-      occ.min = end + towards - Vec3::Constant(0.02);
-      occ.max = end + towards + Vec3::Constant(0.02);
+      const Vec3 end = X * phi.Apply(Vec3(f.p_u.row(0).maxCoeff() - 0.02, 0, 0));
+      const Vec3 towards = (cam.Centre() - end).normalized() * 0.025;
+      occ.min = end + towards - Vec3::Constant(0.015);
+      occ.max = end + towards + Vec3::Constant(0.015);
       occ_pts = occ.Samples();
       surfaces.push_back(&occ_pts);
     }
     const PointCloud cloud = cam.Render(surfaces, o.noise, o.seed * 7919u + k);
     if (per_frame) per_frame(k, tracker);
-    const tracking::TrackResult r = tracker.Track(cloud, cam.Centre(), {}, &view);
+    std::vector<tracking::GripperPose> grips;
+    if (o.grippers) {
+      const double xe = f.p_u.row(0).maxCoeff() - 0.02;
+      for (int g = 0; g < 2; ++g) {
+        const Isometry3 X_WG = GripperPoseAt(o, k, g == 0 ? -xe : xe);
+        if (k == 0) tracker.SetKnownNodes(g, tracker.NearestNodes(X_WG.translation(), 8), X_WG);
+        grips.push_back({g, X_WG});
+      }
+    }
+    const tracking::TrackResult r = tracker.Track(cloud, cam.Centre(), grips, &view);
     res.status.push_back(r.status);
     res.ms.push_back(r.ms.total);
     res.lost_frames += r.status == tracking::TrackStatus::kTrackingLost || r.status == tracking::TrackStatus::kSolveFailed;

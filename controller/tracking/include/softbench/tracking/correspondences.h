@@ -17,6 +17,7 @@ namespace sb::tracking {
 
 struct CorrespondenceOptions {
   double max_distance = 0.01;  ///< reject a pair whose target is farther from p_i [m]
+  bool two_way = true;         ///< false: the target is i's nearest cloud point only (ablation)
   void Validate(const std::string& prefix = "correspondences") const;
 };
 

@@ -50,8 +50,8 @@ struct LatticeFitOptions {
   double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
   int max_iterations = 20;     ///< flip-flop cap
   double tolerance = 1e-5;     ///< converged when max_i ‖Δs_i‖ < tolerance [m]
-  /// Rotations by a warm-started iterative polar extraction (Müller et al. 2016) instead of
-  /// a 3×3 SVD per node; same fixed point, a fraction of the cost.
+  /// Rotations by Higham's scaled Newton polar iteration (SVD fallback when det F <= 0)
+  /// instead of a 3×3 SVD per node: the same rotation, a fraction of the cost.
   bool fast_rotations = true;
   void Validate(const std::string& prefix = "fit") const;
 };
@@ -86,8 +86,8 @@ class LatticeFitter {
   /// matched: object-point indices (size n_a), targets: 3×(≥ n_a), known_positions: 3×n_k in
   /// the order of KnownNodes(). s: in = the initial guess, out = the fitted lattice (left
   /// unchanged on kSolveFailed, which is also returned when a lattice component holds neither
-  /// a matched point nor a known node: its position would be undetermined). R: in = warm start for fast rotations (size nl, or empty),
-  /// out = the optimal rotations at the returned s.
+  /// a matched point nor a known node: its position would be undetermined).
+  /// R: out = the optimal rotations at the returned s (resized to nl).
   LatticeFitResult Fit(const std::vector<int>& matched, const Points& targets, const Points& known_positions,
                        Points* s, lattice::Rotations* R);
 

@@ -17,9 +17,12 @@ enum class IcpMetric {
 
 struct IcpOptions {
   IcpMetric metric = IcpMetric::kPointToPlane;
-  int max_iterations = 15;
+  int max_iterations = 20;
   double max_distance = 0.03;      ///< reject pairs farther apart [m]
-  double tolerance = 1e-6;         ///< stop when the step moves every point < tolerance [m]
+  double tolerance = 1e-5;         ///< stop when the step moves every point < tolerance [m]
+  /// Use at most this many source points (an even stride over them); 0 = all. The rigid
+  /// pre-alignment needs far fewer points than the deformation step.
+  int max_points = 300;
   double point_weight = 0.1;       ///< point-to-plane only: weight of the point-to-point term [-]
   int min_pairs = 6;               ///< fewer pairs than this: stop (result.ok = false)
   void Validate(const std::string& prefix = "icp") const;

@@ -34,7 +34,15 @@ struct TrackerOptions {
   CorrespondenceOptions correspondences;
   LatticeFitOptions fit;
   bool run_icp = true;               ///< step 3 on/off (ablation)
+  /// Steps 4–5 repeated this many times per frame (1 = the paper): later rounds re-match
+  /// from the deformed shape, which lets tangential corrections (a rope sliding along its
+  /// axis) propagate from the ends instead of being held by the interior matches.
+  int correspondence_rounds = 1;
   int min_cloud_points = 10;         ///< fewer filtered cloud points: tracking_lost
+  /// Step 1 also drops cloud points within this distance of a gripper origin in this frame's
+  /// poses (the gripper's own points, paper §IV-A) [m]; 0 = off. Only grippers with known
+  /// nodes are passed to Track, so only their neighbourhoods are cleared.
+  double gripper_exclusion_radius = 0.0;
   int min_matched_points = 10;       ///< fewer matched points: tracking_lost
   /// Rest-normal estimation when the caller gives none (see EstimateRestNormals).
   int normals_k = 10;
