@@ -290,6 +290,14 @@ TEST_CASE("a rope dropped on the table rests on it", "[sim][table]") {
   const double zmin = w.NodePositions().row(2).minCoeff();
   CHECK(zmin > -0.005);  // did not fall through (margin a few mm)
   CHECK(zmin < 0.01);    // did fall onto it
+  // dragging it along the table in contact: a clone continues bit-identically
+  w.AddGripper({"g", Isometry3::Identity(), GraspSelector{{}, 9, 0.0}});
+  w.SetGripperTwist(0, Twist{Vec3(0.05, 0.02, 0), Vec3(0, 0, 0.3)});
+  REQUIRE(w.Advance(0.1).ok());
+  auto c = w.Clone();
+  w.Advance(0.1);
+  c->Advance(0.1);
+  CHECK(BitIdentical(w.NodePositions(), c->NodePositions()));
   // negative control: without the table it falls through z = 0
   SimWorld free_fall(s);
   free_fall.Advance(0.4);

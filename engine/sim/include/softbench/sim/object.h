@@ -89,16 +89,20 @@ struct ObjectSpec {
   void Validate(const std::string& prefix = "object") const;
 };
 
-/// Defaults per object (the benchmark's objects). Each places the object with its
-/// bottom/centre so it starts at rest above z = 0; see each for dimensions.
+/// Defaults per object (the benchmark's objects), X_WO = identity. In O every object is
+/// centred in x and y, its length along x, its bottom at z = 0 (cloth: in the plane z = 0;
+/// string: centreline at z = radius).
 ObjectSpec RopeSpec();            ///< 0.7 m × 1 cm, 50×3×3, E = 1e7 Pa, ρ = 500 kg/m³ (35 g)
 ObjectSpec StringSpec();          ///< 0.7 m, 50 nodes, ks = 1e4 N/m, 35 g
 ObjectSpec ClothSpec();           ///< A4 0.297×0.21, 15×11 nodes, ks = 1e3 N/m, 5 g
-ObjectSpec PaperSpec();           ///< A4 plate 0.297×0.21×0.001, 13×9×2, E see .cpp
+/// A4 plate 0.297×0.21×0.001 m, 13×9×2 nodes, E = 1e6 Pa, ρ = 80 (80 g/m²). One linear tet
+/// across the thickness locks in bending, so the nominal E is far below real paper's; this
+/// value droops 14 mm as a cantilever held along a short edge (E = 1e5: 120 mm).
+ObjectSpec PaperSpec();
 ObjectSpec FoamBlockSpec();       ///< 0.2×0.05×0.05, 16×5×5, E = 1e5 Pa, ρ = 50
-ObjectSpec ShoeSoleSpec();        ///< 0.28×0.10×0.02 outline extrusion
-ObjectSpec FoamCylinderSpec();    ///< octagon, 0.3 m long, 0.06 m across flats
-ObjectSpec ConvolutedFoamSpec();  ///< 0.25×0.1875×0.01 slab + 1 cm egg-crate bumps, period 6.25 cm
+ObjectSpec ShoeSoleSpec();        ///< 0.28×0.10×0.02 sole outline (32 pts, 3 rings, 3 layers), E = 3e5, ρ = 250
+ObjectSpec FoamCylinderSpec();    ///< octagon 0.06 across flats, 0.3 long (16 layers, 2 rings), E = 5e4, ρ = 30
+ObjectSpec ConvolutedFoamSpec();  ///< 0.25×0.1875×0.01 slab + 1 cm egg-crate (period 6.25 cm), 17×13×2, E = 3e4, ρ = 30
 ObjectSpec DefaultSpec(ObjectKind kind);
 
 /// The stiffness knob of a spec as one number: E [Pa] for tet kinds, ks [N/m] for

@@ -1,6 +1,9 @@
 #pragma once
 /// Sag study: how far an object droops under gravity, per stiffness value. Used by the
 /// tests (monotone, ∝ 1/E) and by `softbench demo sag`.
+/// Measured fixtures: tet bodies as cantilevers; the string and the cloth between two
+/// grippers (as cantilevers they just hang, and the stretch knob barely shows). The tet rope
+/// as a cantilever settles slowly (≈ 1100 steps at E = 1e7, 120 Hz); prefer kTwoEnds.
 #include <string>
 #include <vector>
 
@@ -16,7 +19,9 @@ enum class SagFixture {
 
 struct SagStudyOptions {
   SagFixture fixture = SagFixture::kCantilever;
-  double grip_length = 0.0;   ///< held length at each end along x_O [m]; 0 → first node layer
+  /// Held length at each end along x_O [m]; 0 → the first node layer (shoe sole: 10 % of
+  /// its length, since its outline ends in a single node per layer).
+  double grip_length = 0.0;
   WorldOptions world;
   SettleOptions settle;
   void Validate(const std::string& prefix = "sag") const;
