@@ -298,3 +298,31 @@ TEST_CASE("pixels next to holes keep the fronto-parallel sigma when edge effects
   INFO("worst |dz| " << worst << " vs sigma " << sigma);
   CHECK(worst < 6 * sigma);
 }
+
+TEST_CASE("temporal noise is the per-frame share of the variance; renders are bit-stable", "[render][noise][slow]") {
+  // Per-pixel temporal σ over frames = √(1 − static_fraction)·σ_model: the static (fixed-pattern)
+  // part does not change between frames. Also: re-rendering gives bit-identical depth (notes §1.6).
+  const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
+  const DepthImage clean = PlaneAt(K, 1.0);
+  DepthImage again = PlaneAt(K, 1.0);
+  CHECK(again.z == clean.z);
+  NoiseOptions opt = NoiseOptions::AxialOnly();
+  opt.quantisation = 0;
+  D435Noise noise(opt);
+  const int frames = 48;
+  std::vector<double> sum(clean.z.size(), 0.0), sum2(clean.z.size(), 0.0);
+  DepthImage noisy;
+  for (int f = 0; f < frames; ++f) {
+    noise.Apply(clean, K, 77, static_cast<std::uint64_t>(f), &noisy);
+    for (std::size_t k = 0; k < clean.z.size(); ++k) {
+      sum[k] += noisy.z[k];
+      sum2[k] += double(noisy.z[k]) * noisy.z[k];
+    }
+  }
+  double var = 0;
+  for (std::size_t k = 0; k < clean.z.size(); ++k) var += (sum2[k] - sum[k] * sum[k] / frames) / (frames - 1);
+  const double temporal = std::sqrt(var / clean.z.size());
+  const double expected = std::sqrt(1 - opt.static_fraction) * AxialSigma(opt, K.fx, 1.0);
+  INFO("temporal sigma " << temporal << " expected " << expected);
+  CHECK(std::abs(temporal - expected) < 0.10 * expected);
+}
