@@ -211,7 +211,7 @@ TEST_CASE("noise is deterministic per (seed, frame)", "[render][noise]") {
   CHECK(a2.z == a.z);
 }
 
-TEST_CASE("noise off is the identity; options are validated by name", "[render][noise]") {
+TEST_CASE("noise off is the identity, options are validated by name", "[render][noise]") {
   const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
   const DepthImage clean = PlaneAt(K, 0.9);
   DepthImage out;
@@ -299,7 +299,7 @@ TEST_CASE("pixels next to holes keep the fronto-parallel sigma when edge effects
   CHECK(worst < 6 * sigma);
 }
 
-TEST_CASE("temporal noise is the per-frame share of the variance; renders are bit-stable", "[render][noise][slow]") {
+TEST_CASE("temporal noise is the per-frame share of the variance, renders are bit-stable", "[render][noise][slow]") {
   // Per-pixel temporal σ over frames = √(1 − static_fraction)·σ_model: the static (fixed-pattern)
   // part does not change between frames. Also: re-rendering gives bit-identical depth (notes §1.6).
   const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
