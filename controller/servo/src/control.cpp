@@ -1,5 +1,6 @@
 #include "softbench/servo/control.h"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
 
@@ -106,7 +107,19 @@ ControlCommand ComputeCommand(const Eigen::MatrixXd& J_sp, const Eigen::VectorXd
   Eigen::MatrixXd T = Eigen::MatrixXd::Zero(6 * m, k * m);
   for (int l = 0; l < m; ++l) T.block(6 * l, k * l, 6, k) = T1;
   const Eigen::MatrixXd Jr = J_sp * T;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jr, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  // Tall J (3 n_s >> 6 m): a Householder QR first, then the SVD of the small R factor
+  // (J = Q R, R = U_R Σ Vᵀ), so the SVD costs O(k³) instead of JacobiSVD's sweeps over 3 n_s rows.
+  Eigen::VectorXd rhs;
+  Eigen::MatrixXd small;
+  if (Jr.rows() > Jr.cols()) {
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Jr);
+    small = qr.matrixQR().topRows(Jr.cols()).triangularView<Eigen::Upper>();
+    rhs = (qr.householderQ().transpose() * e_s).head(Jr.cols());
+  } else {
+    small = Jr;
+    rhs = e_s;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(small, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& sv = svd.singularValues();
   cmd.sigma_max = sv.size() ? sv(0) : 0.0;
   cmd.sigma_min = sv.size() ? sv(sv.size() - 1) : 0.0;
@@ -117,7 +130,7 @@ ControlCommand ComputeCommand(const Eigen::MatrixXd& J_sp, const Eigen::VectorXd
     const double s = sv(a);
     inv(a) = (s > o.rcond * cmd.sigma_max && s > 0.0) ? s / (s * s + o.damping * o.damping) : 0.0;
   }
-  const Eigen::VectorXd x = svd.matrixV() * (inv.asDiagonal() * (svd.matrixU().transpose() * e_s));
+  const Eigen::VectorXd x = svd.matrixV() * (inv.asDiagonal() * (svd.matrixU().transpose() * rhs));
   const Eigen::VectorXd v = T * x;
   const double ramp = o.ramp_time > 0.0 ? std::clamp(t / o.ramp_time, 0.0, 1.0) : 1.0;
   const double kv = o.gain * ramp;

@@ -1,6 +1,7 @@
 // Registry, shared helpers and option validation for the Jacobian variants.
 #include "softbench/servo/jacobian.h"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
@@ -52,7 +53,15 @@ void FinishJacobian(JacobianResult* r) {
     return;
   }
   if (r->J_sp.size() == 0) return;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(r->J_sp);
+  // Singular values of a tall J_sp from its small R factor (same values, much cheaper).
+  Eigen::MatrixXd small;
+  if (r->J_sp.rows() > r->J_sp.cols()) {
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(r->J_sp);
+    small = qr.matrixQR().topRows(r->J_sp.cols()).triangularView<Eigen::Upper>();
+  } else {
+    small = r->J_sp;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(small);
   const auto& sv = svd.singularValues();
   r->sigma_max = sv.size() ? sv(0) : 0.0;
   // A wide J_sp (fewer servoed coordinates than gripper DOFs) has rank <= rows: report the

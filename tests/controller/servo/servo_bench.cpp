@@ -1,6 +1,8 @@
 // Micro-benchmark of the Jacobian variants and the servo step (std::chrono medians).
 //   servo_bench           full run: rope 15×3×3, sheet 8×8×3, volume 8×4×4; 1, 2, 4 grippers
 //   servo_bench --smoke   tiny run (ctest smoke test)
+//   --no-numeric          skip the (slow) numeric columns and the error tables
+//   --wall                wall-clock instead of thread-CPU medians
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -44,10 +46,12 @@ double MedianMs(int reps, F&& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool smoke = false;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // line-buffered: progress visible when redirected
+  bool smoke = false, skip_numeric = false;
   for (int a = 1; a < argc; ++a) {
     smoke = smoke || std::strcmp(argv[a], "--smoke") == 0;
     g_wall = g_wall || std::strcmp(argv[a], "--wall") == 0;
+    skip_numeric = skip_numeric || std::strcmp(argv[a], "--no-numeric") == 0;
   }
   const std::vector<Shape> shapes = smoke ? std::vector<Shape>{Shape::kVolume}
                                           : std::vector<Shape>{Shape::kRope, Shape::kSheet, Shape::kVolume};
@@ -85,8 +89,8 @@ int main(int argc, char** argv) {
       const double dr = cost(MakeDiminishingRigidityJacobian(model, p), reps);
       NumericJacobianOptions no;
       no.per_node = false;
-      const double num_sp = cost(MakeNumericJacobian(model, p, no), reps_numeric);
-      const double num_sg = smoke ? 0.0 : cost(MakeNumericJacobian(model, p), reps_numeric);
+      const double num_sp = skip_numeric ? 0.0 : cost(MakeNumericJacobian(model, p, no), reps_numeric);
+      const double num_sg = smoke || skip_numeric ? 0.0 : cost(MakeNumericJacobian(model, p), reps_numeric);
       // Servo step = Jacobian (exact, J_sp only) + control law.
       ShapeServo servo(model, p, ServoOptions{});
       const Points target = model.RestNodes();
@@ -105,7 +109,7 @@ int main(int argc, char** argv) {
                   num_sg / exact, num_sp / exact_sp);
     }
   }
-  if (!smoke) {
+  if (!smoke && !skip_numeric) {
     std::printf("\n# relative Frobenius error vs numeric (J_sg per gripped DOF | J_sp), 2 grippers\n");
     for (Shape sh : shapes) {
       const lattice::LatticeModel model = MakeLattice(sh);
