@@ -366,6 +366,13 @@ struct SimWorld::Impl {
       InvalidArgument("gripper", g, "no such gripper (have " + std::to_string(grippers.size()) + ")");
   }
 
+  // Measured: a kinematic (m_im = 0) node inside the table's contact margin makes Bullet
+  // 3.24's deformable contact solve explode within a few steps (even holding still), while
+  // grasping nodes 5 mm higher is stable. Such nodes are therefore not graspable.
+  bool OnTable(int i) const {
+    return opt.table.enabled && x(2, i) < opt.table.height + 2.0 * opt.table.margin;
+  }
+
   std::vector<int> Select(const std::string& name, const Isometry3& X_WG, const GraspSelector& s) const {
     const std::string field = "gripper '" + name + "'.grasp";
     s.Validate(field);
@@ -375,14 +382,17 @@ struct SimWorld::Impl {
     if (!s.node_ids.empty()) {
       for (int i : s.node_ids) {
         if (i < 0 || i >= N) InvalidArgument(field + ".node_ids[]", i, "must be in [0, " + std::to_string(N) + ")");
+        if (OnTable(i)) InvalidArgument(field + ".node_ids[]", i, "lies on the table (within 2 margins): not graspable");
         out.push_back(i);
       }
       std::sort(out.begin(), out.end());
       out.erase(std::unique(out.begin(), out.end()), out.end());
     } else if (s.k_nearest > 0) {
       if (s.k_nearest > N) InvalidArgument(field + ".k_nearest", s.k_nearest, "exceeds the node count " + std::to_string(N));
-      out.resize(N);
-      std::iota(out.begin(), out.end(), 0);
+      for (int i = 0; i < N; ++i)
+        if (!OnTable(i)) out.push_back(i);
+      if (s.k_nearest > static_cast<int>(out.size()))
+        InvalidArgument(field + ".k_nearest", s.k_nearest, "exceeds the " + std::to_string(out.size()) + " graspable nodes");
       // ties broken by index: deterministic
       std::stable_sort(out.begin(), out.end(),
                        [&](int a, int b) { return (x.col(a) - o).squaredNorm() < (x.col(b) - o).squaredNorm(); });
@@ -390,10 +400,11 @@ struct SimWorld::Impl {
       std::sort(out.begin(), out.end());
     } else if (s.radius > 0) {
       for (int i = 0; i < N; ++i)
-        if ((x.col(i) - o).norm() <= s.radius) out.push_back(i);
+        if ((x.col(i) - o).norm() <= s.radius && !OnTable(i)) out.push_back(i);
       if (out.empty()) {
         std::ostringstream os;
-        os << "grasps no node: none within the radius of the gripper origin (" << o.transpose() << ") m";
+        os << "grasps no node: none within the radius of the gripper origin (" << o.transpose() << ") m"
+           << (opt.table.enabled ? " (nodes lying on the table are not graspable)" : "");
         InvalidArgument(field + ".radius", s.radius, os.str());
       }
     }

@@ -28,7 +28,9 @@
 namespace sb::sim {
 
 /// A static box whose top face is the plane z = height (soft-rigid contact via Bullet's
-/// SDF, node contacts, with friction).
+/// SDF, node contacts, with friction). Nodes lower than height + 2·margin cannot be
+/// grasped: a kinematic node in contact makes Bullet's contact solve explode (measured);
+/// a gripper pressing held nodes into the table is likewise reported as kDiverged.
 struct TableOptions {
   bool enabled = false;
   double height = 0.0;      ///< z of the table top in W [m]
