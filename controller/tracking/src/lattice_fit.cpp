@@ -100,7 +100,10 @@ LatticeFitter::LatticeFitter(const lattice::LatticeModel& model, const LatticeFi
   options_.Validate();
   const bool sym = options_.system == TrackingSystem::kSymmetric;
   SparseBackend b = options_.backend;
-  if (b == SparseBackend::kAuto) b = sym ? SparseBackend::kEigenLdlt : SparseBackend::kEigenLu;
+  // Measured (tracking_bench, 135–1536 nodes): Eigen LDLT has the cheapest factorisation for
+  // the symmetric system (CHOLMOD solves faster but factors slower, a wash at 5–20 iterations);
+  // KLU factors the paper's non-symmetric system 1.3–2× faster than SparseLU.
+  if (b == SparseBackend::kAuto) b = sym ? SparseBackend::kEigenLdlt : SparseBackend::kKlu;
   solver_ = MakeSparseSolver(b, sym);
 
   const int nl = model.NumNodes();

@@ -9,3 +9,9 @@ target_include_directories(tracking_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${
 softbench_target_defaults(tracking_bench)
 add_test(NAME tracking_bench_smoke COMMAND tracking_bench --smoke)
 set_tests_properties(tracking_bench_smoke PROPERTIES LABELS quick)
+
+# Ground truth against the engine (Bullet + OSMesa camera): tests may link the engine.
+if(TARGET softbench::sim AND TARGET softbench::render)
+  softbench_add_test(test_tracking_ground_truth SOURCES test_tracking_ground_truth.cpp
+                     LIBS softbench::tracking softbench::sim softbench::render)
+endif()

@@ -3,6 +3,8 @@
 // Single thread, std::chrono medians. Clouds are rendered beforehand (synthetic camera,
 // D435-level noise, a ping-pong bend/twist sequence) so only the tracker is timed.
 //   tracking_bench [--frames N] [--reps R] [--smoke]
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +20,14 @@ using namespace sb::tracking;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+// Thread CPU time [ms]: on the shared 2-core CI box wall time includes preemption by other
+// processes, which inflates a whole-frame median far more than the short per-stage ones.
+double CpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -45,10 +55,12 @@ void BenchTracking(const sb::testing::ObjectFixture& f, int frames, int seq) {
     to.fit.system = variant == 0 ? TrackingSystem::kSymmetric : TrackingSystem::kPaper;
     Tracker tr(model, to, sb::testing::ObjectPose(o, 0));
     const CameraView view{cam.K(), cam.X_WC()};
-    std::vector<double> filt, vis, icp, corr, def, total, icp_it, ff_it, npts, nmatch;
+    std::vector<double> filt, vis, icp, corr, def, total, cpu, icp_it, ff_it, npts, nmatch;
     int lost = 0;
     for (int k = 0; k < frames; ++k) {
+      const double c0 = CpuMs();
       const TrackResult r = tr.Track(clouds[k % clouds.size()], cam.Centre(), {}, &view);
+      cpu.push_back(CpuMs() - c0);
       if (r.status == TrackStatus::kTrackingLost || r.status == TrackStatus::kSolveFailed) ++lost;
       filt.push_back(r.ms.filter), vis.push_back(r.ms.visibility), icp.push_back(r.ms.icp);
       corr.push_back(r.ms.correspondences), def.push_back(r.ms.deformation), total.push_back(r.ms.total);
@@ -56,9 +68,9 @@ void BenchTracking(const sb::testing::ObjectFixture& f, int frames, int seq) {
       npts.push_back(r.cloud_points), nmatch.push_back(r.matched_points);
     }
     std::printf("%-7s %-9s %2dx%2dx%2d n=%4d | filter %.3f  vis %.3f  icp %.3f  corr %.3f  deform %.3f | total %.3f ms"
-                " (%.0f FPS) | icp %2.0f it, ff %2.0f it, %4.0f cloud pts, %4.0f matched, lost %d/%d\n",
+                " wall, %.3f ms CPU (%.0f FPS CPU) | icp %2.0f it, ff %2.0f it, %4.0f cloud pts, %4.0f matched, lost %d/%d\n",
                 f.name.c_str(), ToString(to.fit.system), f.nodes[0], f.nodes[1], f.nodes[2], model.NumPoints(),
-                Median(filt), Median(vis), Median(icp), Median(corr), Median(def), Median(total), 1e3 / Median(total),
+                Median(filt), Median(vis), Median(icp), Median(corr), Median(def), Median(total), Median(cpu), 1e3 / Median(cpu),
                 Median(icp_it), Median(ff_it), Median(npts), Median(nmatch), lost, frames);
   }
 }

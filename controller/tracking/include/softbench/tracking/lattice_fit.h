@@ -28,7 +28,7 @@ namespace sb::tracking {
 enum class TrackingSystem { kPaper, kSymmetric };
 
 enum class SparseBackend {
-  kAuto,         ///< the measured fastest for the system: kEigenLdlt (symmetric), kEigenLu (paper)
+  kAuto,         ///< the measured fastest for the system: kEigenLdlt (symmetric), kKlu (paper)
   kEigenLdlt,    ///< Eigen::SimplicialLDLT (symmetric only)
   kCholmod,      ///< SuiteSparse CHOLMOD simplicial LDLᵀ via Eigen::CholmodSimplicialLDLT (symmetric only)
   kEigenLu,      ///< Eigen::SparseLU, COLAMD ordering
