@@ -26,5 +26,5 @@ initial_path:
         - {translate: [-0.04, -0.12, 0], rotate: [0, 0, -1.0]}
         - {translate: [0.05, -0.10, 0], rotate: [0, 0, 0.9]}
 servo: {action_mask: planar, gain: 1.0}
-camera: {eye: [0, -0.25, 0.9], target: [0, 0.02, 0.0], up: [0, 1, 0]}
+camera: {eye: [0, -0.15, 0.6], target: [0, 0.02, 0.0], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

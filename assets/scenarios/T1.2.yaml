@@ -26,5 +26,5 @@ servo:
   region: {kind: sections, axis: 0, of: 5, sections: [2, 3, 4]}
   action_mask: planar
   gain: 0.6
-camera: {eye: [0, -0.25, 0.9], target: [0, 0.02, 0.0], up: [0, 1, 0]}
+camera: {eye: [0, -0.15, 0.6], target: [0, 0.02, 0.0], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

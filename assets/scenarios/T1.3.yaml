@@ -20,5 +20,5 @@ initial_path:
         - {translate: [-0.05, 0.05, -0.05], rotate: [-0.5, -0.3, 0.3]}
         - {translate: [0.04, -0.06, 0.06], rotate: [0.4, 0.5, -0.2]}
 servo: {action_mask: full, gain: 1.0}
-camera: {eye: [0, -0.30, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
+camera: {eye: [0, -0.15, 0.85], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 25, threshold: 0.005}

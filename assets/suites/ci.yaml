@@ -1,7 +1,7 @@
 name: ci
 description: "Every task, shortened (fits 10 min on 2 cores); gates on status and final error"
 seeds: [1]
-set: ["stop.duration=12", "object.surface_samples=600"]
+set: ["stop.duration=12", "object.surface_samples=600", "sim.dt=0.016666666666666666"]
 # Gate: the status must be converged and the final true shape RMSE <= 5 mm or reduced by >= 90 %.
 gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9}
 timeout: 300
@@ -20,7 +20,7 @@ episodes:
   - {scenario: T3.3.yaml}
   - {scenario: T3.4.yaml}
   - {scenario: S1.yaml}
-  - {scenario: S2.yaml, gates: {status: [stalled, diverged], max_final_shape_rmse: 0, min_reduction: 0}}  # must fail, as in the paper
+  - {scenario: S2.yaml, gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}  # must fail (true shape), as in the paper
   - {scenario: S3.yaml}
   - {scenario: C1.yaml, name: C1-arapss}
   - {scenario: C1.yaml, name: C1-lattice, set: ["servo.jacobian=exact", "servo.region.kind=full"]}

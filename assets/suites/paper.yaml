@@ -20,7 +20,7 @@ episodes:
   - {scenario: T3.3.yaml}
   - {scenario: T3.4.yaml}
   - {scenario: S1.yaml}
-  - {scenario: S2.yaml, gates: {status: [stalled, diverged], max_final_shape_rmse: 0, min_reduction: 0}}  # must fail, as in the paper
+  - {scenario: S2.yaml, gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}  # must fail (true shape), as in the paper
   - {scenario: S3.yaml}
   - {scenario: C1.yaml, name: C1-arapss}
   - {scenario: C1.yaml, name: C1-lattice, set: ["servo.jacobian=exact", "servo.region.kind=full"]}

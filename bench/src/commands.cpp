@@ -44,6 +44,8 @@ int ListCommand() {
   std::cout << "Suites (assets/suites):\n";
   for (const auto& c : ListSuites()) std::cout << fmt::format("  {:<10} {}\n", c.name, c.description);
   std::cout << "Demos:\n  sag        stiffness-vs-sag table of every object (engine sag study)\n";
+  std::cout << (EpisodesAvailable() ? "episode runner: built\n"
+                                    : "episode runner: NOT built (needs softbench::sim, render, tracking, servo)\n");
   return 0;
 }
 

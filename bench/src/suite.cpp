@@ -32,6 +32,7 @@ void Describe(Ar& ar, GateSpec& g) {
   ar.Field("status", g.status);
   ar.Field("max_final_shape_rmse", g.max_final_shape_rmse, yamlio::NonNegative());
   ar.Field("min_reduction", g.min_reduction, yamlio::InRange(0.0, 1.0));
+  ar.Field("expect_failure", g.expect_failure);
 }
 template <class Ar>
 void Describe(Ar& ar, SuiteEpisodeSpec& e) {
@@ -158,7 +159,19 @@ SuiteSpec LoadSuite(const std::string& file) {
   return s;
 }
 
+namespace {
+std::string CheckGateCriteria(const GateSpec& g, const json& summary);
+}
+
 std::string CheckGate(const GateSpec& g, const json& summary) {
+  const std::string why = CheckGateCriteria(g, summary);
+  if (!g.expect_failure) return why;
+  if (summary.value("status", std::string("error")) == "error") return "episode error (expected a servo failure)";
+  return why.empty() ? "expected the task to fail, but it met the gate" : "";
+}
+
+namespace {
+std::string CheckGateCriteria(const GateSpec& g, const json& summary) {
   const std::string status = summary.value("status", std::string("error"));
   if (std::find(g.status.begin(), g.status.end(), status) == g.status.end()) {
     std::string allowed;
@@ -174,6 +187,7 @@ std::string CheckGate(const GateSpec& g, const json& summary) {
   return fmt::format("final true RMSE {} mm (gate ≤ {} mm or ≥ {:.0f} % reduction; got {:.0f} %)", Mm(fin),
                      Mm(g.max_final_shape_rmse), g.min_reduction * 100, std::isfinite(red) ? red * 100 : NAN);
 }
+}  // namespace
 
 bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, const std::vector<json>& summaries,
                        const std::vector<std::string>& fails) {

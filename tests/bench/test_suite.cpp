@@ -30,9 +30,17 @@ TEST_CASE("gates: status and final error", "[bench][suite]") {
   s["shape_rmse_m"]["final"] = nullptr;  // a missing number never passes an accuracy gate
   s["status"] = "converged";
   CHECK(!CheckGate(g, s).empty());
-  GateSpec must_fail{{"stalled", "diverged"}, 0, 0};
+  GateSpec must_fail;
+  must_fail.expect_failure = true;
   s["status"] = "stalled";
+  CHECK(CheckGate(must_fail, s).empty());  // failed as expected
+  s["status"] = "converged";
+  s["shape_rmse_m"] = {{"initial", 0.05}, {"final", 0.012}};  // "converged" on the tracker, wrong in truth
   CHECK(CheckGate(must_fail, s).empty());
+  s["shape_rmse_m"]["final"] = 0.002;
+  CHECK(!CheckGate(must_fail, s).empty());
+  s["status"] = "error";
+  CHECK(!CheckGate(must_fail, s).empty());
 }
 
 TEST_CASE("suite summary files are written and parse", "[bench][suite]") {

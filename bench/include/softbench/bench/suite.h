@@ -16,6 +16,9 @@ struct GateSpec {
   std::vector<std::string> status = {"converged"};
   double max_final_shape_rmse = 0.005;  ///< [m]; 0 = not checked
   double min_reduction = 0.9;           ///< 1 − final/initial [-]; 0 = not checked
+  /// Inverts the gate: passes when the criteria above FAIL (S2 must fail, as in the paper:
+  /// judged on the true shape, so a tracker that "converges" to a wrong shape still counts as failing).
+  bool expect_failure = false;
   bool operator==(const GateSpec&) const = default;
 };
 
