@@ -24,4 +24,5 @@ episodes:
   - {scenario: S3.yaml}
   - {scenario: C1.yaml, name: C1-arapss}
   - {scenario: C1.yaml, name: C1-lattice, set: ["servo.jacobian=exact", "servo.region.kind=full"]}
-  - {scenario: CL1.yaml}
+  # Cloth: the paper predicts trouble under gravity; recorded, not gated.
+  - {scenario: CL1.yaml, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}

@@ -461,6 +461,11 @@ class Runner {
     so.stall_window = s_.stop.stall_window;
     so.stall_min_progress = s_.stop.stall_ratio;
     so.jacobian_options.exact.compute_jsg = false;
+    // "numeric" in the control loop (ARAP-SS style): perturb the 6 m gripper DOFs, not every
+    // gripped node, with a solver tolerance that suits a 30 Hz loop rather than a reference.
+    so.jacobian_options.numeric.per_node = false;
+    so.jacobian_options.numeric.step = 1e-4;
+    so.jacobian_options.numeric.solve = {2000, 1e-9};
     // Gripped nodes for the servo: the tracker's known nodes of the current grasp.
     std::vector<Vec3> origins;
     for (const auto& X : GripperPoses()) origins.push_back(X.translation());
