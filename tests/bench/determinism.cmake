@@ -1,3 +1,4 @@
+cmake_policy(SET CMP0007 NEW)
 # ctest: the same scenario and seed twice through the CLI give identical summary.json numbers
 # and steps.csv rows, timing fields aside (fps, wall_seconds, ms_* columns).
 file(REMOVE_RECURSE ${OUT})
@@ -16,8 +17,10 @@ foreach(run a b)
   if(EXISTS ${OUT}/${run}/steps.csv)
     file(STRINGS ${OUT}/${run}/steps.csv lines)
     foreach(l IN LISTS lines)
-      string(REGEX REPLACE "(,[^,]*)(,[^,]*)(,[^,]*)(,[^,]*)(,[^,]*)(,[^,]*)(,[^,]*)(,[^,]*)(,[^,]*)(,[^,]*)$" "" l "${l}")
-      string(APPEND steps_${run} "${l}\n")
+      # The first 14 columns (time_s .. matched_points); ms_* timing columns follow.
+      string(REPLACE "," ";" cells "${l}")
+      list(SUBLIST cells 0 14 cells)
+      string(APPEND steps_${run} "${cells}\n")
     endforeach()
   endif()
 endforeach()

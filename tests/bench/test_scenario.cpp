@@ -117,7 +117,7 @@ TEST_CASE("malformed YAML gives line and column", "[bench][scenario]") {
   CHECK_THAT(Msg([] { LoadScenario("/nonexistent/x.yaml"); }), Catch::Contains("cannot open"));
 }
 
-TEST_CASE("--set overrides apply, are typed by the schema and validated", "[bench][scenario]") {
+TEST_CASE("set overrides apply, are typed by the schema and validated", "[bench][scenario]") {
   const Scenario s = ParseScenario(kMinimal, "m.yaml",
                                    {ParseOverride("servo.gain=0.5"), ParseOverride("lattice.nodes=[4,4,2]"),
                                     ParseOverride("grippers[1].radius=0.03"), ParseOverride("table.enabled=true"),
