@@ -223,7 +223,7 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
   }
 
   // 3. Rigid ICP of p_v to d_f, applied to s^c, p^c (and the rotations' warm start).
-  if (options_.run_icp) {
+  if (options_.run_icp && (options_.icp_with_known_nodes || nk < 3)) {
     const IcpResult icp = AlignRigid(p_vis_, &n_vis_, nv, d_f_, cloud_tree_, options_.icp, Isometry3::Identity(), &icp_scratch_);
     r.icp_iterations = icp.iterations;
     r.icp_rmse = icp.rmse;

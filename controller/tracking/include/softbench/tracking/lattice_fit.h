@@ -48,7 +48,7 @@ struct LatticeFitOptions {
   double gamma_matched = 0.1;  ///< Γ at nodes of tets holding matched points (paper: 0.1) [-]
   double gamma_other = 1.0;    ///< Γ elsewhere (paper: 1) [-]
   double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
-  int max_iterations = 20;     ///< flip-flop cap
+  int max_iterations = 10;     ///< flip-flop cap (paper: converges in 5–8)
   double tolerance = 1e-5;     ///< converged when max_i ‖Δs_i‖ < tolerance [m]
   /// Rotations by Higham's scaled Newton polar iteration (SVD fallback when det F <= 0)
   /// instead of a 3×3 SVD per node: the same rotation, a fraction of the cost.

@@ -34,6 +34,9 @@ struct TrackerOptions {
   CorrespondenceOptions correspondences;
   LatticeFitOptions fit;
   bool run_icp = true;               ///< step 3 on/off (ablation)
+  /// Also run ICP when >= 3 known nodes pre-align the shape. Off: the grippers' rigid fit
+  /// replaces ICP (measured better on the gripper-held Bullet rope/paper, see tests).
+  bool icp_with_known_nodes = false;
   /// Steps 4–5 repeated this many times per frame (1 = the paper): later rounds re-match
   /// from the deformed shape, which lets tangential corrections (a rope sliding along its
   /// axis) propagate from the ends instead of being held by the interior matches.
