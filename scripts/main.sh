@@ -12,7 +12,8 @@ if [ "${1:-}" = "--out" ]; then out=$2; fi
 mkdir -p "$out"
 # The ci suite (every task, shortened; exits 1 when a gate fails). Until the episode runner is
 # built (all modules present), the engine's sag study instead.
-if ./build/bench/softbench list | grep -q "^episode runner: built"; then
+caps=$(./build/bench/softbench list)
+if [[ "$caps" == *"episode runner: built"* ]]; then
   ./build/bench/softbench suite ci --out "$out" --jobs "$(nproc 2>/dev/null || echo 2)"
 else
   ./build/bench/softbench demo sag --out "$out"

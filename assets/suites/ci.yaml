@@ -22,7 +22,7 @@ episodes:
   - {scenario: S1.yaml}
   - {scenario: S2.yaml, gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}  # must fail (true shape), as in the paper
   - {scenario: S3.yaml}
-  - {scenario: C1.yaml, name: C1-arapss}
+  - {scenario: C1.yaml, name: C1-arapss, set: ["sim.control_rate=10"]}  # numeric Jacobian: ~0.4 s per frame
   - {scenario: C1.yaml, name: C1-lattice, set: ["servo.jacobian=exact", "servo.region.kind=full"]}
   # Cloth: the paper predicts trouble under gravity; recorded, not gated.
   - {scenario: CL1.yaml, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}

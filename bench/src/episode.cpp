@@ -464,8 +464,8 @@ class Runner {
     // "numeric" in the control loop (ARAP-SS style): perturb the 6 m gripper DOFs, not every
     // gripped node, with a solver tolerance that suits a 30 Hz loop rather than a reference.
     so.jacobian_options.numeric.per_node = false;
-    so.jacobian_options.numeric.step = 1e-4;
-    so.jacobian_options.numeric.solve = {2000, 1e-9};
+    so.jacobian_options.numeric.step = 1e-3;
+    so.jacobian_options.numeric.solve = {60, 1e-7};
     // Gripped nodes for the servo: the tracker's known nodes of the current grasp.
     std::vector<Vec3> origins;
     for (const auto& X : GripperPoses()) origins.push_back(X.translation());
