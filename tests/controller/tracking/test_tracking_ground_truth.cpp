@@ -53,6 +53,7 @@ GtFigures RunGroundTruth(const std::string& name, const GtCase& c, int frames) {
   const lattice::LatticeModel model = lattice::LatticeModel::Build(p_u, lo);
   tracking::TrackerOptions to;
   to.gripper_exclusion_radius = 0.03;
+  // Diagnostics: SB_GT_ICP_WITH_KNOWN=0/1 overrides the option, SB_GT_DEBUG prints errors near the grippers.
   if (const char* e = std::getenv("SB_GT_ICP_WITH_KNOWN")) to.icp_with_known_nodes = std::atoi(e) != 0;
   tracking::Tracker clean(model, to), noisy(model, to);
   for (int g = 0; g < 2; ++g) {
