@@ -27,4 +27,4 @@ servo:
   action_mask: planar
   gain: 0.6
 camera: {eye: [0, -0.15, 0.6], target: [0, 0.02, 0.0], up: [0, 1, 0]}
-stop: {duration: 25, threshold: 0.005}
+stop: {duration: 25, threshold: 0.008}  # rope: 15x3x3 lattice on a 1 cm rope, tracking floor ~5 mm

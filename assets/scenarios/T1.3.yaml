@@ -21,4 +21,4 @@ initial_path:
         - {translate: [0.04, -0.06, 0.06], rotate: [0.4, 0.5, -0.2]}
 servo: {action_mask: full, gain: 1.0}
 camera: {eye: [0, -0.15, 0.85], target: [0, 0, 0.25], up: [0, 1, 0]}
-stop: {duration: 25, threshold: 0.005}
+stop: {duration: 25, threshold: 0.008}  # rope: 15x3x3 lattice on a 1 cm rope, tracking floor ~5 mm

@@ -6,9 +6,9 @@ set: ["stop.duration=12", "object.surface_samples=600", "sim.dt=0.01666666666666
 gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9}
 timeout: 300
 episodes:
-  - {scenario: T1.1.yaml}
-  - {scenario: T1.2.yaml}
-  - {scenario: T1.3.yaml}
+  - {scenario: T1.1.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
+  - {scenario: T1.2.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
+  - {scenario: T1.3.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
   - {scenario: T2.1.yaml}
   - {scenario: T2.2.yaml}
   - {scenario: T2.3.yaml}
@@ -22,7 +22,8 @@ episodes:
   - {scenario: S1.yaml}
   - {scenario: S2.yaml, gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}  # must fail (true shape), as in the paper
   - {scenario: S3.yaml}
-  - {scenario: C1.yaml, name: C1-arapss, set: ["sim.control_rate=10"]}  # numeric Jacobian: ~0.4 s per frame
+  # C1-arapss is the comparison baseline (surface-only numeric Jacobian): recorded, not gated.
+  - {scenario: C1.yaml, name: C1-arapss, set: ["sim.control_rate=10"], gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}  # numeric Jacobian: ~0.4 s per frame
   - {scenario: C1.yaml, name: C1-lattice, set: ["servo.jacobian=exact", "servo.region.kind=full"]}
   # Cloth: the paper predicts trouble under gravity; recorded, not gated.
   - {scenario: CL1.yaml, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}

@@ -22,7 +22,8 @@ episodes:
   - {scenario: S1.yaml}
   - {scenario: S2.yaml, gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}  # must fail (true shape), as in the paper
   - {scenario: S3.yaml}
-  - {scenario: C1.yaml, name: C1-arapss}
+  # C1-arapss is the comparison baseline (surface-only numeric Jacobian): recorded, not gated.
+  - {scenario: C1.yaml, name: C1-arapss, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
   - {scenario: C1.yaml, name: C1-lattice, set: ["servo.jacobian=exact", "servo.region.kind=full"]}
   # Cloth: the paper predicts trouble under gravity; recorded, not gated.
   - {scenario: CL1.yaml, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
