@@ -4,6 +4,7 @@
 #include <BulletSoftBody/btDeformableBodySolver.h>
 #include <BulletSoftBody/btDeformableLagrangianForce.h>
 
+#include <cmath>
 #include <vector>
 
 #include "softbench/sim/object_mesh.h"
@@ -13,6 +14,7 @@ namespace sb::sim::detail {
 // Force type ids unused by Bullet 3.24 (it merges forces of the same type in addForce).
 constexpr int kMassDampingForceType = 100;
 constexpr int kClampedSpringForceType = 101;
+constexpr int kTablePenaltyForceType = 102;
 
 /// f = −c·m·v on free nodes. Bullet's m_cfg.drag is discarded in the implicit path, and
 /// its own damping only damps relative motion, so a swinging body would take tens of
@@ -152,6 +154,80 @@ class ClampedSpringForce : public btDeformableLagrangianForce {
   btScalar k(const Spring& sp) const { return sp.bending ? kb_ : ks_; }
   std::vector<Spring> springs_;
   btScalar ks_, kb_, kd_;
+};
+
+/// Table contact as an implicit, smoothed penalty force on free nodes near the plane z = h:
+///   normal   f_z = k·w·softplus((h − q_z)/w)   (≈ k·(h − q_z) when penetrating; smooth, so
+///                                            one Newton step does not chatter between
+///                                            "in contact" and "free" as a kinked penalty
+///                                            did: measured ±2 cm/s vertical jitter)
+///   friction f_t = −μ·f_n·v_t / (|v_t| + ε)  (regularised Coulomb, coefficient lagged)
+/// Replaces Bullet's rigid-soft SDF contact, which exploded (free-node speeds of 1e3–1e5
+/// m/s within 10 steps) as soon as a gripper dragged the tet rope across the table.
+class TablePenaltyForce : public btDeformableLagrangianForce {
+ public:
+  TablePenaltyForce(btScalar height, btScalar k, btScalar w, btScalar mu, btScalar eps)
+      : h_(height), k_(k), w_(w), mu_(mu), eps_(eps) {}
+  void addScaledForces(btScalar s, TVStack& f) override {
+    addScaledExplicitForce(s, f);
+    addScaledDampingForce(s, f);
+  }
+  void addScaledExplicitForce(btScalar s, TVStack& f) override {
+    for (int i = 0; i < Nodes().size(); ++i) {
+      const btSoftBody::Node& n = Nodes()[i];
+      if (n.m_im > 0) f[n.index].setZ(f[n.index].z() + s * Normal(n.m_q.z()));
+    }
+  }
+  void addScaledElasticForceDifferential(btScalar s, const TVStack& dx, TVStack& df) override {
+    for (int i = 0; i < Nodes().size(); ++i) {
+      const btSoftBody::Node& n = Nodes()[i];
+      if (n.m_im > 0) df[n.index].setZ(df[n.index].z() - s * NormalStiffness(n.m_q.z()) * dx[n.index].z());
+    }
+  }
+  void addScaledDampingForce(btScalar s, TVStack& f) override {
+    for (int i = 0; i < Nodes().size(); ++i) {
+      const btSoftBody::Node& n = Nodes()[i];
+      const btScalar c = Friction(n);
+      if (c > 0) f[n.index] -= s * c * Tangential(n.m_v);
+    }
+  }
+  void addScaledDampingForceDifferential(btScalar s, const TVStack& dv, TVStack& df) override {
+    for (int i = 0; i < Nodes().size(); ++i) {
+      const btSoftBody::Node& n = Nodes()[i];
+      const btScalar c = Friction(n);
+      if (c > 0) df[n.index] -= s * c * Tangential(dv[n.index]);
+    }
+  }
+  void buildDampingForceDifferentialDiagonal(btScalar s, TVStack& d) override {
+    for (int i = 0; i < Nodes().size(); ++i) {
+      const btSoftBody::Node& n = Nodes()[i];
+      const btScalar c = Friction(n);
+      if (c > 0) d[n.index] -= btVector3(s * c, s * c, 0);
+    }
+  }
+  btDeformableLagrangianForceType getForceType() override {
+    return static_cast<btDeformableLagrangianForceType>(kTablePenaltyForceType);
+  }
+
+ private:
+  const btAlignedObjectArray<btSoftBody::Node>& Nodes() const { return m_softBodies[0]->m_nodes; }
+  static btVector3 Tangential(const btVector3& v) { return btVector3(v.x(), v.y(), 0); }
+  btScalar Normal(btScalar z) const {
+    const btScalar u = (h_ - z) / w_;
+    if (u < -40) return 0;
+    return k_ * w_ * (u > 40 ? u : std::log1p(std::exp(u)));
+  }
+  btScalar NormalStiffness(btScalar z) const {  // −∂f_z/∂z = k·sigmoid(u)
+    const btScalar u = (h_ - z) / w_;
+    if (u < -40) return 0;
+    return k_ / (1 + std::exp(-u));
+  }
+  // friction coefficient μ·f_n/(|v_t| + ε) [N·s/m], from the state at the start of the step
+  btScalar Friction(const btSoftBody::Node& n) const {
+    if (n.m_im <= 0) return 0;
+    return mu_ * Normal(n.m_q.z()) / (Tangential(n.m_vn).norm() + eps_);
+  }
+  btScalar h_, k_, w_, mu_, eps_;
 };
 
 /// Exposes the protected Newton/Krylov settings. Bullet's default CG tolerance

@@ -41,7 +41,9 @@ struct Gripper {
 void TableOptions::Validate(const std::string& p) const {
   if (!std::isfinite(height)) InvalidArgument(p + ".height", height, "must be finite");
   if (!(friction >= 0.0) || !std::isfinite(friction)) InvalidArgument(p + ".friction", friction, "must be >= 0");
-  if (!(margin > 0.0 && margin < 0.1)) InvalidArgument(p + ".margin", margin, "must be in (0, 0.1) m");
+  if (!(margin >= 0.0 && margin < 0.1)) InvalidArgument(p + ".margin", margin, "must be in [0, 0.1) m");
+  if (!(stiffness > 0.0) || !std::isfinite(stiffness)) InvalidArgument(p + ".stiffness", stiffness, "must be > 0");
+  if (!(slip_speed > 0.0)) InvalidArgument(p + ".slip_speed", slip_speed, "must be > 0");
 }
 
 void DivergenceOptions::Validate(const std::string& p) const {
@@ -111,9 +113,6 @@ struct SimWorld::Impl {
   std::unique_ptr<btDeformableMultiBodyDynamicsWorld> world;
   std::unique_ptr<btSoftBody> body;
   std::vector<std::unique_ptr<btDeformableLagrangianForce>> forces;
-  std::unique_ptr<btBoxShape> table_shape;
-  std::unique_ptr<btDefaultMotionState> table_motion;
-  std::unique_ptr<btRigidBody> table_body;
 
   std::vector<Gripper> grippers;
   std::vector<int> holder;  // per node: gripper id or −1
@@ -137,7 +136,6 @@ struct SimWorld::Impl {
   ~Impl() {
     if (world) {
       if (body) world->removeSoftBody(body.get());
-      if (table_body) world->removeRigidBody(table_body.get());
     }
     world.reset();  // before the solvers, forces and bodies it points to
   }
@@ -196,16 +194,9 @@ struct SimWorld::Impl {
     }
     psb->setActivationState(DISABLE_DEACTIVATION);  // else it sleeps and ignores grippers
     psb->m_sleepingThreshold = 0;
-    psb->getCollisionShape()->setMargin(opt.table.margin);  // default 0.25 m
+    psb->getCollisionShape()->setMargin(0.003);  // default 0.25 m (no contacts are used)
     psb->m_cfg.drag = 0;
-    if (opt.table.enabled) {
-      psb->m_cfg.kKHR = 1;
-      psb->m_cfg.kCHR = 1;
-      psb->m_cfg.kDF = opt.table.friction;
-      psb->m_cfg.collisions = btSoftBody::fCollision::SDF_RD | btSoftBody::fCollision::SDF_RDN;
-    } else {
-      psb->m_cfg.collisions = 0;
-    }
+    psb->m_cfg.collisions = 0;  // no Bullet contact: the table is a penalty force
     world->addSoftBody(psb);
     if (tet) {
       psb->initializeDmInverse();
@@ -228,19 +219,9 @@ struct SimWorld::Impl {
     }
     if (mat.mass_damping > 0) AddForce(std::make_unique<detail::MassDampingForce>(mat.mass_damping));
 
-    if (opt.table.enabled) {
-      const double half = 0.05;
-      table_shape = std::make_unique<btBoxShape>(btVector3(5, 5, half));  // convex: the SDF needs it
-      table_shape->setMargin(opt.table.margin);
-      btTransform T;
-      T.setIdentity();
-      T.setOrigin(btVector3(0, 0, opt.table.height - half));
-      table_motion = std::make_unique<btDefaultMotionState>(T);
-      btRigidBody::btRigidBodyConstructionInfo ci(0.0, table_motion.get(), table_shape.get());
-      table_body = std::make_unique<btRigidBody>(ci);
-      table_body->setFriction(1.0);  // soft-rigid friction = kDF × this
-      world->addRigidBody(table_body.get());
-    }
+    if (opt.table.enabled)
+      AddForce(std::make_unique<detail::TablePenaltyForce>(opt.table.height + opt.table.margin, opt.table.stiffness,
+                                                          1e-4, opt.table.friction, opt.table.slip_speed));
 
     holder.assign(N, -1);
     x = mesh.rest_nodes_W;
@@ -366,13 +347,6 @@ struct SimWorld::Impl {
       InvalidArgument("gripper", g, "no such gripper (have " + std::to_string(grippers.size()) + ")");
   }
 
-  // Measured: a kinematic (m_im = 0) node inside the table's contact margin makes Bullet
-  // 3.24's deformable contact solve explode within a few steps (even holding still), while
-  // grasping nodes 5 mm higher is stable. Such nodes are therefore not graspable.
-  bool OnTable(int i) const {
-    return opt.table.enabled && x(2, i) < opt.table.height + 2.0 * opt.table.margin;
-  }
-
   std::vector<int> Select(const std::string& name, const Isometry3& X_WG, const GraspSelector& s) const {
     const std::string field = "gripper '" + name + "'.grasp";
     s.Validate(field);
@@ -382,17 +356,14 @@ struct SimWorld::Impl {
     if (!s.node_ids.empty()) {
       for (int i : s.node_ids) {
         if (i < 0 || i >= N) InvalidArgument(field + ".node_ids[]", i, "must be in [0, " + std::to_string(N) + ")");
-        if (OnTable(i)) InvalidArgument(field + ".node_ids[]", i, "lies on the table (within 2 margins): not graspable");
         out.push_back(i);
       }
       std::sort(out.begin(), out.end());
       out.erase(std::unique(out.begin(), out.end()), out.end());
     } else if (s.k_nearest > 0) {
       if (s.k_nearest > N) InvalidArgument(field + ".k_nearest", s.k_nearest, "exceeds the node count " + std::to_string(N));
-      for (int i = 0; i < N; ++i)
-        if (!OnTable(i)) out.push_back(i);
-      if (s.k_nearest > static_cast<int>(out.size()))
-        InvalidArgument(field + ".k_nearest", s.k_nearest, "exceeds the " + std::to_string(out.size()) + " graspable nodes");
+      out.resize(N);
+      std::iota(out.begin(), out.end(), 0);
       // ties broken by index: deterministic
       std::stable_sort(out.begin(), out.end(),
                        [&](int a, int b) { return (x.col(a) - o).squaredNorm() < (x.col(b) - o).squaredNorm(); });
@@ -400,11 +371,10 @@ struct SimWorld::Impl {
       std::sort(out.begin(), out.end());
     } else if (s.radius > 0) {
       for (int i = 0; i < N; ++i)
-        if ((x.col(i) - o).norm() <= s.radius && !OnTable(i)) out.push_back(i);
+        if ((x.col(i) - o).norm() <= s.radius) out.push_back(i);
       if (out.empty()) {
         std::ostringstream os;
-        os << "grasps no node: none within the radius of the gripper origin (" << o.transpose() << ") m"
-           << (opt.table.enabled ? " (nodes lying on the table are not graspable)" : "");
+        os << "grasps no node: none within the radius of the gripper origin (" << o.transpose() << ") m";
         InvalidArgument(field + ".radius", s.radius, os.str());
       }
     }

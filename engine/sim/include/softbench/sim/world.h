@@ -27,15 +27,18 @@
 
 namespace sb::sim {
 
-/// A static box whose top face is the plane z = height (soft-rigid contact via Bullet's
-/// SDF, node contacts, with friction). Nodes lower than height + 2·margin cannot be
-/// grasped: a kinematic node in contact makes Bullet's contact solve explode (measured);
-/// a gripper pressing held nodes into the table is likewise reported as kDiverged.
+/// The table: the plane z = height, acting on free nodes as an implicit penalty force
+/// (normal stiffness per node, smoothed over 0.1 mm; regularised Coulomb friction). Bullet's own rigid-soft SDF
+/// contact was measured to explode as soon as a gripper dragged the rope across a table
+/// (free-node speeds of 1e3–1e5 m/s within 10 steps), so it is not used. Grasped nodes
+/// ignore the table (they are kinematic).
 struct TableOptions {
   bool enabled = false;
-  double height = 0.0;      ///< z of the table top in W [m]
-  double friction = 0.5;    ///< Coulomb coefficient of the soft body against the table [-]
-  double margin = 0.003;    ///< collision margin [m] (Bullet's default 0.25 m is far too big)
+  double height = 0.0;       ///< z of the table top in W [m]
+  double friction = 0.5;     ///< Coulomb coefficient μ [-]
+  double margin = 0.001;     ///< contact offset: nodes rest ≈ margin above `height` [m]
+  double stiffness = 1e4;    ///< normal penalty per node [N/m] (35 g rope: µm penetration)
+  double slip_speed = 1e-3;  ///< friction regularisation ε: below it friction is viscous [m/s]
   void Validate(const std::string& prefix = "table") const;
 };
 
