@@ -45,8 +45,10 @@ std::vector<SagRow> RunSagStudy(const ObjectSpec& object, const std::vector<doub
 std::vector<int> SagGripNodes(const ObjectSpec& object, const ObjectMesh& mesh, int end, double grip_length);
 std::vector<int> SagMeasureNodes(const ObjectSpec& object, const ObjectMesh& mesh, SagFixture fixture);
 
-/// Cost of the defaults: wall time per simulated second (dynamic stepping of a
-/// gripper command) and per quasi-static command (command + settle), averaged.
+/// Cost of the defaults: both ends held (SagGripNodes), settled; then wall time per
+/// simulated second of dynamic stepping under the command (5 cm/s up + 0.3 rad/s about y at
+/// one end, mirrored at the other, 1 s), and per quasi-static command (0.1 s of it, sign
+/// alternating, + Settle), averaged over `commands`. Wall time: it depends on machine load.
 struct CostReport {
   std::string object;
   int nodes = 0, tets = 0;
