@@ -16,6 +16,9 @@ add_library(softbench::render ALIAS softbench_render)
 target_include_directories(softbench_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(softbench_render PUBLIC softbench::common PRIVATE softbench::osmesa softbench::pcl softbench::stb)
 softbench_target_defaults(softbench_render)
-# The noise pass is the camera's hottest CPU loop: -O3 (full vectoriser) for this one TU only,
-# and -fno-trapping-math so GCC may if-convert its selects (we never enable FP exceptions).
-set_source_files_properties(src/d435_noise.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+# The noise pass is the camera's hottest CPU loop. The project builds at -O2, where GCC 12's
+# vectoriser uses its "very cheap" cost model and leaves this loop scalar; the dynamic cost model
+# (what -O3 would use) plus -fno-trapping-math (so selects can be if-converted; we never enable
+# FP exceptions) vectorises it. Measured, thread-CPU medians at 424×240: 2.0 ms plain -O2,
+# 0.82 ms with these two flags (-O3 gave 0.81 ms).
+set_source_files_properties(src/d435_noise.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic;-fno-trapping-math")
