@@ -2,6 +2,7 @@
 // r = servoed ∪ free (servoed first, so J_sg is the top 3 n_s rows); and "laplacian".
 // The symbolic analysis of H_rr is done once per instance (the pattern depends only on the
 // model and the partition); each Compute() only refactors numerically.
+// H_rr is ordered by AMD on its node graph (NodeAmdOrdering).
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
@@ -22,7 +23,8 @@ using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eig
 // SimplicialLDLT::solve walks the sparse factor once per RHS column; here each factor entry
 // updates a contiguous row of all k RHS (row-major), which is several times faster for the
 // 12–96 RHS of a Jacobian.
-Eigen::MatrixXd SolveMany(const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>& ldlt, const Eigen::MatrixXd& B) {
+template <typename Ldlt>
+Eigen::MatrixXd SolveMany(const Ldlt& ldlt, const Eigen::MatrixXd& B) {
   RowMajorMatrix Y = ldlt.permutationP() * B;
   const Eigen::SparseMatrix<double>& L = ldlt.matrixL().nestedExpression();
   const int n = static_cast<int>(L.cols());
@@ -43,6 +45,35 @@ Eigen::MatrixXd SolveMany(const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double
   }
   return ldlt.permutationPinv() * Eigen::MatrixXd(Y);
 }
+
+// Fill-reducing ordering for H_rr: AMD on the node graph (one vertex per 3×3 block), each node's
+// three axes kept consecutive. H_rr's blocks are full 3×3, so nothing is lost by not splitting a
+// node, and the ordering is cheaper to compute and measured better than scalar AMD on the
+// expanded pattern: servo_bench factorisation ~15–25% faster on the 8×4×4 volume, unchanged on
+// rope and sheet. Any symmetric permutation gives the same J up to rounding.
+struct NodeAmdOrdering {
+  using PermutationType = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+  template <typename MatrixType>
+  void operator()(const MatrixType& A, PermutationType& perm) {
+    const int n = static_cast<int>(A.rows());
+    const int nb = n / 3;
+    SB_CHECK(3 * nb == n);
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<size_t>(A.nonZeros()));
+    for (int c = 0; c < A.outerSize(); ++c)
+      for (typename MatrixType::InnerIterator it(A, c); it; ++it)
+        t.emplace_back(static_cast<int>(it.row()) / 3, c / 3, 1.0);
+    Eigen::SparseMatrix<double> B(nb, nb);
+    B.setFromTriplets(t.begin(), t.end());
+    PermutationType pb;
+    Eigen::AMDOrdering<int>()(B, pb);
+    perm.resize(n);
+    for (int i = 0; i < nb; ++i)
+      for (int k = 0; k < 3; ++k) perm.indices()(3 * i + k) = 3 * pb.indices()(i) + k;
+  }
+};
+
+using HrrLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, NodeAmdOrdering>;
 
 class HessianJacobian final : public JacobianProvider {
  public:
@@ -146,7 +177,7 @@ class HessianJacobian final : public JacobianProvider {
   Eigen::SparseMatrix<double> H_rr_;
   std::vector<int> rr_src_;
   std::vector<std::tuple<int, int, int>> rg_;  // (row in r, col in g, src)
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+  HrrLdlt ldlt_;
   lattice::Rotations R_;
 };
 

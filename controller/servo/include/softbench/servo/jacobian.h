@@ -8,7 +8,8 @@
 ///                          rows of Q, Schur complement of eq. 24). Not translation invariant.
 ///   "exact"                implicit-function Jacobian with the exact derivative of the polar
 ///                          rotations (arap_hessian.h); symmetric H; sparse LDLT of H_rr,
-///                          r = servoed ∪ free, symbolic analysis reused between calls.
+///                          r = servoed ∪ free, ordered by AMD on the node graph, symbolic analysis
+///                          reused between calls.
 ///   "numeric"              central differences through the nonlinear ArapSolver (ARAP-SS).
 ///   "laplacian"            rotations frozen: H = L ⊗ I.
 ///   "diminishing-rigidity" Berenson et al. 2013 heuristic (J_sp is the primary output there).
