@@ -13,16 +13,6 @@ namespace {
 
 // Camera-frame position is interpolated perspective-correctly; its z is affine in 3D, so the
 // written value is the exact eye-space Z of the surface at the pixel centre (up to float).
-constexpr const char* kVs = R"(#version 330 core
-layout(location = 0) in vec3 p_M;
-uniform mat4 P;
-uniform mat4 X_CM;
-out vec3 p_C;
-void main() {
-  vec4 q = X_CM * vec4(p_M, 1.0);
-  p_C = q.xyz;
-  gl_Position = P * q;
-})";
 constexpr const char* kFs = R"(#version 330 core
 in vec3 p_C;
 uniform uint mesh_id;
@@ -61,7 +51,7 @@ struct DepthRenderer::Impl {
   Impl() {
     detail::EnsureContext();
     thread = std::this_thread::get_id();
-    prog = detail::BuildProgram(kVs, kFs);
+    prog = detail::BuildProgram(detail::kCameraFrameVs, kFs);
     loc_P = glGetUniformLocation(prog, "P");
     loc_X = glGetUniformLocation(prog, "X_CM");
     loc_id = glGetUniformLocation(prog, "mesh_id");

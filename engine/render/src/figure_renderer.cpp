@@ -10,16 +10,6 @@
 namespace sb::render {
 namespace {
 
-constexpr const char* kVs = R"(#version 330 core
-layout(location = 0) in vec3 p_M;
-uniform mat4 P;
-uniform mat4 X_CM;
-out vec3 p_C;
-void main() {
-  vec4 q = X_CM * vec4(p_M, 1.0);
-  p_C = q.xyz;
-  gl_Position = P * q;
-})";
 // Flat Lambert shading with a headlight: the face normal comes from screen-space derivatives of
 // the camera-frame position, so meshes need no normals; |cos| makes it two-sided.
 constexpr const char* kFs = R"(#version 330 core
@@ -70,7 +60,7 @@ struct FigureRenderer::Impl {
   Impl() {
     detail::EnsureContext();
     thread = std::this_thread::get_id();
-    prog = detail::BuildProgram(kVs, kFs);
+    prog = detail::BuildProgram(detail::kCameraFrameVs, kFs);
     loc_P = glGetUniformLocation(prog, "P");
     loc_X = glGetUniformLocation(prog, "X_CM");
     loc_col = glGetUniformLocation(prog, "colour");

@@ -20,6 +20,21 @@ void EnsureContext();
 /// renderer with static storage duration destroyed after main): then GL objects are not deleted.
 bool ContextAlive();
 
+/// Vertex shader shared by the depth and figure renderers: transforms model-frame vertices by
+/// X_CM and the projection P, and passes the camera-frame position p_C on. Its z interpolates
+/// perspective-correctly and is affine in 3D, so a fragment writing p_C.z gets the exact
+/// eye-space Z of the surface at the pixel centre (up to float).
+inline constexpr const char* kCameraFrameVs = R"(#version 330 core
+layout(location = 0) in vec3 p_M;
+uniform mat4 P;
+uniform mat4 X_CM;
+out vec3 p_C;
+void main() {
+  vec4 q = X_CM * vec4(p_M, 1.0);
+  p_C = q.xyz;
+  gl_Position = P * q;
+})";
+
 /// Compiles and links a program; throws std::runtime_error with the info log on failure.
 GLuint BuildProgram(const char* vs, const char* fs);
 
