@@ -43,6 +43,11 @@ void DiminishingRigidityOptions::Validate(const std::string& prefix) const {
     InvalidArgument(prefix + ".k_rotation", k_rotation, "must be finite and >= 0");
 }
 
+void FinishJacobian(JacobianResult* r, std::chrono::steady_clock::time_point t0) {
+  FinishJacobian(r);
+  r->cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void FinishJacobian(JacobianResult* r) {
   if (!r->J_sp.allFinite() || (r->J_sg.size() > 0 && !r->J_sg.allFinite())) {
     r->status = JacobianStatus::kNonFinite;
@@ -109,8 +114,7 @@ class FunctionJacobian final : public JacobianProvider {
   JacobianResult Compute(const JacobianInput& in) override {
     const auto t0 = std::chrono::steady_clock::now();
     JacobianResult r = fn_(in);
-    FinishJacobian(&r);
-    r.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    FinishJacobian(&r, t0);
     return r;
   }
 

@@ -78,8 +78,7 @@ class DiminishingRigidityJacobian final : public JacobianProvider {
           res.J_sg.block<3, 3>(3 * a, col) = share * Mat3::Identity();
       }
     }
-    FinishJacobian(&res);
-    res.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    FinishJacobian(&res, t0);
     return res;
   }
 

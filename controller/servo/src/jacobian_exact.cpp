@@ -151,8 +151,7 @@ class HessianJacobian final : public JacobianProvider {
       res.J_sg = Eigen::MatrixXd::Zero(3 * ns, 3 * ng_);
       res.J_sp = Eigen::MatrixXd::Zero(3 * ns, 6 * p_.NumGrippers());
     }
-    FinishJacobian(&res);
-    res.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    FinishJacobian(&res, t0);
     return res;
   }
 
@@ -227,8 +226,7 @@ class LaplacianJacobian final : public JacobianProvider {
     res.J_sp = res.status == JacobianStatus::kOk ? Eigen::MatrixXd(J_sg_ * GraspMatrix(p_, s, origins))
                                                  : Eigen::MatrixXd::Zero(J_sg_.rows(), 6 * p_.NumGrippers());
     if (res.status != JacobianStatus::kOk) res.J_sg.setZero();
-    FinishJacobian(&res);
-    res.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    FinishJacobian(&res, t0);
     return res;
   }
 

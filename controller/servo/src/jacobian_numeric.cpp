@@ -94,8 +94,7 @@ class NumericJacobian final : public JacobianProvider {
     }
     if (!finite) res.status = JacobianStatus::kNonFinite;
     else if (!converged) res.status = JacobianStatus::kNotConverged;
-    FinishJacobian(&res);
-    res.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    FinishJacobian(&res, t0);
     return res;
   }
 

@@ -144,8 +144,7 @@ class PaperJacobian final : public JacobianProvider {
       res.J_sg.setZero();
       res.J_sp.setZero();
     }
-    FinishJacobian(&res);
-    res.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    FinishJacobian(&res, t0);
     return res;
   }
 

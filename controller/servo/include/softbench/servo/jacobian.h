@@ -15,6 +15,7 @@
 ///   "diminishing-rigidity" Berenson et al. 2013 heuristic (J_sp is the primary output there).
 ///   anything registered with RegisterJacobian (the bench registers "sim").
 #include <Eigen/Core>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -135,6 +136,9 @@ JacobianResult GripperFiniteDifferences(const std::vector<Isometry3>& X_WG, int 
 /// Fills sigma_min/max of J_sp and sets kNonFinite / kSingular (sigma_min <= 1e-10·sigma_max
 /// or sigma_max == 0) on an kOk result.
 void FinishJacobian(JacobianResult* r);
+/// The same, then cost_ms = wall time since t0 (the variant's start), so the reported cost
+/// includes the conditioning check.
+void FinishJacobian(JacobianResult* r, std::chrono::steady_clock::time_point t0);
 /// Gripper origins from poses, with the size checked against the partition.
 std::vector<Vec3> GripperOrigins(const JacobianInput& in, const NodePartition& p);
 /// Checks shapes of `in`; returns s (and fills R with the given or computed rotations).
