@@ -1,0 +1,144 @@
+// The bench's "sim" Jacobian (bench/src/sim_jacobian.h): consistency with a real, longer
+// command on the world, stiffness scale acting on the clone only, statuses.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+
+#include "sim_jacobian.h"
+#include "softbench/sim/sag_study.h"
+
+using namespace sb;
+using namespace sb::bench;
+
+namespace {
+
+bool BitIdentical(const Points& a, const Points& b) {
+  return a.cols() == b.cols() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+// A coarse paper cantilever held at its x-min edge by one gripper, settled: soft enough that
+// its response depends on E (the sag is E-dependent), small enough for a quick test.
+struct Cantilever {
+  std::unique_ptr<sim::SimWorld> world;
+  std::vector<sim::SurfaceSample> samples;
+  Points p_u;
+  std::optional<lattice::LatticeModel> model;
+  std::vector<int> servoed;
+
+  explicit Cantilever(double E = 2e5) {
+    sim::ObjectSpec spec = sim::DefaultSpec(sim::ObjectKind::kPaper);
+    spec.nodes = Eigen::Vector3i(7, 5, 2);
+    spec.material.youngs_modulus = E;
+    sim::WorldOptions wo;
+    wo.dt = 1.0 / 60;
+    world = std::make_unique<sim::SimWorld>(spec, wo);
+    const auto nodes = sim::SagGripNodes(world->spec(), world->mesh(), 0, 0.0);
+    Isometry3 X = Isometry3::Identity();
+    Vec3 c = Vec3::Zero();
+    for (int i : nodes) c += world->mesh().rest_nodes_W.col(i);
+    X.translation() = c / nodes.size();
+    world->AddGripper({"g", X, sim::GraspSelector{nodes, 0, 0.0}});
+    sim::SurfaceSampleOptions so;
+    so.count = 200;
+    samples = world->SampleRestSurface(so);
+    p_u = world->Evaluate(samples);
+    lattice::LatticeOptions lo;
+    lo.nodes = {5, 4, 2};
+    model.emplace(lattice::LatticeModel::Build(p_u, lo));
+    // Servo the far half of the lattice (away from the gripper).
+    const Points& s0 = model->RestNodes();
+    for (int i = 0; i < model->NumNodes(); ++i)
+      if (s0(0, i) > s0.row(0).mean()) servoed.push_back(i);
+    REQUIRE(world->Settle().ok());
+  }
+};
+
+}  // namespace
+
+TEST_CASE("sim Jacobian translation columns match a longer real command on the world", "[bench][sim_jacobian]") {
+  Cantilever c;
+  SimJacobian sj(*c.model, c.servoed, c.samples, c.p_u, {});
+  const servo::JacobianResult J = sj.Compute(*c.world);
+  REQUIRE(J.status == servo::JacobianStatus::kOk);
+  REQUIRE(J.J_sp.rows() == 3 * static_cast<int>(c.servoed.size()));
+  REQUIRE(J.J_sp.cols() == 6);
+  REQUIRE(J.J_sp.allFinite());
+
+  // The real thing: a 1 cm command (5× the Jacobian's step) on a clone, one-sided.
+  const NodeFit fit(*c.model, c.p_u, SimJacobianOptions{}.regularisation);
+  const Points n0 = fit.Nodes(c.world->Evaluate(c.samples));
+  const double d = 0.01;
+  for (int axis : {0, 2}) {
+    auto w = c.world->Clone();
+    Twist tw;
+    tw.v[axis] = d / 0.5;
+    REQUIRE(w->Command({tw}, 0.5).ok());
+    const Points n1 = fit.Nodes(w->Evaluate(c.samples));
+    Eigen::VectorXd fd(J.J_sp.rows());
+    for (size_t a = 0; a < c.servoed.size(); ++a) fd.segment<3>(3 * a) = (n1.col(c.servoed[a]) - n0.col(c.servoed[a])) / d;
+    const double err = (J.J_sp.col(axis) - fd).norm() / fd.norm();
+    INFO("axis " << axis << ": relative difference " << err);
+    CHECK(err < 0.1);
+    // Negative control: the other translation column does not match this motion.
+    const int other = axis == 0 ? 2 : 0;
+    CHECK((J.J_sp.col(other) - fd).norm() / fd.norm() > 0.5);
+  }
+}
+
+TEST_CASE("sim stiffness scale changes the clone only", "[bench][sim_jacobian]") {
+  Cantilever c;
+  const Points x0 = c.world->NodePositions();
+  const double t0 = c.world->time();
+  SimJacobianOptions o1, o10;
+  o10.stiffness_scale = 10.0;
+  SimJacobian s1(*c.model, c.servoed, c.samples, c.p_u, o1), s1b(*c.model, c.servoed, c.samples, c.p_u, o1),
+      s10(*c.model, c.servoed, c.samples, c.p_u, o10);
+  const auto J1 = s1.Compute(*c.world);
+  const auto J10 = s10.Compute(*c.world);
+  const auto J1b = s1b.Compute(*c.world);
+  // ground truth untouched: same state, same clock, same material
+  CHECK(BitIdentical(c.world->NodePositions(), x0));
+  CHECK(c.world->time() == t0);
+  CHECK(c.world->spec().material.youngs_modulus == 2e5);
+  REQUIRE(J1.status == servo::JacobianStatus::kOk);
+  REQUIRE(J10.status != servo::JacobianStatus::kNonFinite);
+  // deterministic: the same scale gives the same matrix ...
+  CHECK(BitIdentical(J1.J_sp, J1b.J_sp));
+  // ... and a 10× stiffer model a measurably different one (soft cantilever: sag-dependent).
+  const double diff = (J10.J_sp - J1.J_sp).norm() / J1.J_sp.norm();
+  INFO("relative difference scale 10 vs 1: " << diff);
+  CHECK(diff > 0.05);
+}
+
+TEST_CASE("scaled material scales E for tet kinds and stretch/bend for mass-spring kinds", "[bench][sim_jacobian]") {
+  sim::Material m;
+  const auto t = ScaledMaterial(m, sim::ObjectKind::kPaper, 3.0);
+  CHECK(t.youngs_modulus == 3.0 * m.youngs_modulus);
+  CHECK(t.stretch_stiffness == m.stretch_stiffness);
+  const auto s = ScaledMaterial(m, sim::ObjectKind::kCloth, 0.1);
+  CHECK(s.stretch_stiffness == Approx(0.1 * m.stretch_stiffness));
+  CHECK(s.bend_stiffness == Approx(0.1 * m.bend_stiffness));
+  CHECK(s.youngs_modulus == m.youngs_modulus);
+  CHECK_THROWS_WITH(ScaledMaterial(m, sim::ObjectKind::kRope, 0.0), Catch::Contains("servo.sim_stiffness_scale = 0"));
+}
+
+TEST_CASE("node fit reproduces a lattice deformation through the bindings", "[bench][sim_jacobian]") {
+  Cantilever c;
+  const NodeFit fit(*c.model, c.p_u, SimJacobianOptions{}.regularisation);
+  // A rigid translation of the points maps to the same translation of every node.
+  const Vec3 t(0.01, -0.02, 0.005);
+  const Points n = fit.Nodes(c.p_u.colwise() + t);
+  CHECK(((n - c.model->RestNodes()).colwise() - t).cwiseAbs().maxCoeff() < 1e-9);
+  // A smooth (affine) deformation is recovered on nodes that bind points (the margin nodes
+  // are regularised), to well under the deformation's size.
+  Mat3 A = Mat3::Identity();
+  A(2, 0) = 0.2;
+  const Points p = A * c.p_u;
+  const Points nodes = fit.Nodes(p);
+  const Points exact = A * c.model->RestNodes();
+  const double err = (nodes - exact).colwise().norm().maxCoeff();
+  const double size = (exact - c.model->RestNodes()).colwise().norm().maxCoeff();
+  INFO("max node error " << err << " vs deformation " << size);
+  CHECK(err < 0.5 * size);
+  CHECK(fit.Nodes(c.p_u).isApprox(c.model->RestNodes()));
+}
