@@ -26,12 +26,21 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
 
 option(SOFTBENCH_BUILD_TESTS "Build the Catch2 test suite" ON)
+# Fuzzing (issue 8, fuzz/): a clang-only configuration of just the input parsers.
+option(SOFTBENCH_FUZZ "Build only the libFuzzer targets in fuzz/ (needs clang; see scripts/fuzz.sh)" OFF)
+if(SOFTBENCH_FUZZ)
+  set(SOFTBENCH_BUILD_TESTS OFF)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SoftbenchDeps)
 include(SoftbenchWarnings)
 
 add_subdirectory(common)
+if(SOFTBENCH_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(engine)
 add_subdirectory(controller)
 add_subdirectory(bench)

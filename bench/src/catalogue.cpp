@@ -13,14 +13,15 @@ namespace sb::bench {
 namespace fs = std::filesystem;
 namespace {
 
-std::vector<CatalogueEntry> List(const std::string& sub) {
+// describe = false: names and paths only (resolving a name must not parse every file).
+std::vector<CatalogueEntry> List(const std::string& sub, bool describe = true) {
   std::vector<CatalogueEntry> out;
   const fs::path dir = fs::path(AssetsDir()) / sub;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     if (!e.is_regular_file() || e.path().extension() != ".yaml") continue;
     CatalogueEntry c{e.path().stem().string(), fs::absolute(e.path()).string(), ""};
-    try {
+    if (describe) try {
       const YAML::Node n = YAML::LoadFile(c.path);
       if (n["description"] && n["description"].IsScalar()) {
         c.description = n["description"].Scalar();
@@ -36,7 +37,8 @@ std::vector<CatalogueEntry> List(const std::string& sub) {
 }
 
 std::string Resolve(const std::string& s, const std::vector<CatalogueEntry>& all, const char* what) {
-  if (fs::exists(s)) return s;
+  std::error_code ec;  // a name too long for a path is "not a file", not an exception
+  if (fs::exists(s, ec)) return s;
   for (const auto& c : all)
     if (c.name == s) return c.path;
   std::string best;
@@ -55,7 +57,7 @@ std::string Resolve(const std::string& s, const std::vector<CatalogueEntry>& all
 
 std::vector<CatalogueEntry> ListScenarios() { return List("scenarios"); }
 std::vector<CatalogueEntry> ListSuites() { return List("suites"); }
-std::string ResolveScenarioPath(const std::string& s) { return Resolve(s, ListScenarios(), "scenario"); }
-std::string ResolveSuitePath(const std::string& s) { return Resolve(s, ListSuites(), "suite"); }
+std::string ResolveScenarioPath(const std::string& s) { return Resolve(s, List("scenarios", false), "scenario"); }
+std::string ResolveSuitePath(const std::string& s) { return Resolve(s, List("suites", false), "suite"); }
 
 }  // namespace sb::bench

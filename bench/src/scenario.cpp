@@ -15,6 +15,21 @@ using yamlio::NonNegative;
 using yamlio::OneOf;
 using yamlio::Positive;
 
+namespace {
+// Caps below are "physically sane for this benchmark" bounds, not tuning: they keep a typo
+// (1e9 nodes, 1e6 s) from turning into a huge allocation or an endless episode.
+yamlio::Check<int> IntInRange(int lo, int hi) {
+  return [lo, hi](const int& v) { return (v >= lo && v <= hi) ? std::string() : fmt::format("must be in [{}, {}]", lo, hi); };
+}
+yamlio::Check<double> PositiveAtMost(double hi) {
+  return [hi](const double& v) { return (v > 0 && v <= hi) ? std::string() : fmt::format("must be in (0, {}]", hi); };
+}
+yamlio::Check<double> AtMost(double hi) {
+  return [hi](const double& v) { return v <= hi ? std::string() : fmt::format("must be <= {}", hi); };
+}
+yamlio::Check<double> Within(double lim) { return InRange(-lim, lim); }
+}  // namespace
+
 const std::vector<std::string>& ObjectKinds() {
   static const std::vector<std::string> k = {"rope", "string", "cloth", "paper", "foam_block",
                                              "shoe_sole", "foam_cylinder", "convoluted_foam"};
@@ -23,33 +38,33 @@ const std::vector<std::string>& ObjectKinds() {
 
 template <class Ar>
 void Describe(Ar& ar, StiffnessSpec& s) {
-  ar.Field("youngs_modulus", s.youngs_modulus, NonNegative());
+  ar.Field("youngs_modulus", s.youngs_modulus, InRange(0.0, 1e12));
   ar.Field("poisson", s.poisson, yamlio::Check<double>([](const double& v) {
              return (v >= 0 && v < 0.5) ? "" : "must be in [0, 0.5)";
            }));
-  ar.Field("stretch", s.stretch, NonNegative());
-  ar.Field("bending", s.bending);
+  ar.Field("stretch", s.stretch, InRange(0.0, 1e9));
+  ar.Field("bending", s.bending, AtMost(1e9));
 }
 
 template <class Ar>
 void Describe(Ar& ar, ObjectSpec& o) {
   ar.Field("kind", o.kind, OneOf(ObjectKinds()));
   ar.Field("stiffness", o.stiffness);
-  ar.Field("density", o.density, NonNegative());
-  ar.Field("mass", o.mass, NonNegative());
-  ar.Field("mass_damping", o.mass_damping);
-  ar.Elements("resolution", o.resolution, IntAtLeast(0));
-  ar.Elements("size", o.size, NonNegative());
-  ar.Field("position", o.position);
-  ar.Field("rpy", o.rpy);
-  ar.Field("surface_samples", o.surface_samples, IntAtLeast(4));
+  ar.Field("density", o.density, InRange(0.0, 1e5));
+  ar.Field("mass", o.mass, InRange(0.0, 1e3));
+  ar.Field("mass_damping", o.mass_damping, AtMost(1e3));
+  ar.Elements("resolution", o.resolution, IntInRange(0, 200));
+  ar.Elements("size", o.size, InRange(0.0, 10.0));
+  ar.Field("position", o.position);  // range: Validate (optional)
+  ar.Elements("rpy", o.rpy, Within(100.0));
+  ar.Field("surface_samples", o.surface_samples, IntInRange(4, 1000000));
   ar.Field("surface_facing", o.surface_facing, OneOf({"all", "up"}));
 }
 
 template <class Ar>
 void Describe(Ar& ar, LatticeSpec& l) {
-  ar.Elements("nodes", l.nodes, IntAtLeast(2));
-  ar.Field("margin", l.margin, NonNegative());
+  ar.Elements("nodes", l.nodes, IntInRange(2, 100));
+  ar.Field("margin", l.margin, InRange(0.0, 1.0));
   ar.Field("weights", l.weights, OneOf({"uniform", "cotangent"}));
   ar.Field("prune_empty_cells", l.prune_empty_cells);
 }
@@ -57,21 +72,21 @@ void Describe(Ar& ar, LatticeSpec& l) {
 template <class Ar>
 void Describe(Ar& ar, GripperSpec& g) {
   ar.Field("name", g.name);
-  ar.Field("grasp", g.grasp);
-  ar.Field("regrasp", g.regrasp);
-  ar.Field("radius", g.radius, Positive());
-  ar.Field("k_nearest", g.k_nearest, IntAtLeast(0));
+  ar.Elements("grasp", g.grasp, Within(10.0));
+  ar.Field("regrasp", g.regrasp);  // range: Validate (optional)
+  ar.Field("radius", g.radius, PositiveAtMost(1.0));
+  ar.Field("k_nearest", g.k_nearest, IntInRange(0, 100000));
 }
 
 template <class Ar>
 void Describe(Ar& ar, GripperMove& m) {
-  ar.Field("translate", m.translate);
-  ar.Field("rotate", m.rotate);
+  ar.Elements("translate", m.translate, Within(10.0));
+  ar.Elements("rotate", m.rotate, Within(100.0));
 }
 
 template <class Ar>
 void Describe(Ar& ar, PathSegment& s) {
-  ar.Field("duration", s.duration, Positive());
+  ar.Field("duration", s.duration, PositiveAtMost(600.0));
   ar.Field("grippers", s.grippers);
 }
 
@@ -79,14 +94,14 @@ template <class Ar>
 void Describe(Ar& ar, PathSpec& p) {
   ar.Field("from", p.from, OneOf({"rest", "previous"}));
   ar.Field("segments", p.segments);
-  ar.Field("settle", p.settle, NonNegative());
+  ar.Field("settle", p.settle, InRange(0.0, 600.0));
 }
 
 template <class Ar>
 void Describe(Ar& ar, RegionSpec& r) {
   ar.Field("kind", r.kind, OneOf({"full", "sections", "quarter", "outer_surface", "nodes"}));
   ar.Field("axis", r.axis, yamlio::Check<int>([](const int& v) { return (v >= 0 && v <= 2) ? "" : "must be 0, 1 or 2"; }));
-  ar.Field("of", r.of, IntAtLeast(1));
+  ar.Field("of", r.of, IntInRange(1, 100));
   ar.Elements("sections", r.sections, IntAtLeast(1));
   ar.Elements("nodes", r.nodes, IntAtLeast(0));
   ar.Field("half_axis", r.half_axis,
@@ -100,38 +115,38 @@ void Describe(Ar& ar, ServoSpec& s) {
   ar.Field("region", s.region);
   ar.Field("action_mask", s.action_mask, OneOf({"full", "translation", "planar"}));
   ar.Field("jacobian", s.jacobian, OneOf({"paper", "exact", "numeric", "laplacian", "diminishing-rigidity", "sim"}));
-  ar.Field("gain", s.gain, Positive());
-  ar.Elements("axis_gains", s.axis_gains, NonNegative());
-  ar.Field("ramp", s.ramp, NonNegative());
-  ar.Field("max_linear_speed", s.max_linear_speed, Positive());
-  ar.Field("max_angular_speed", s.max_angular_speed, Positive());
-  ar.Field("damping", s.damping, NonNegative());
+  ar.Field("gain", s.gain, PositiveAtMost(100.0));
+  ar.Elements("axis_gains", s.axis_gains, InRange(0.0, 100.0));
+  ar.Field("ramp", s.ramp, InRange(0.0, 600.0));
+  ar.Field("max_linear_speed", s.max_linear_speed, PositiveAtMost(10.0));
+  ar.Field("max_angular_speed", s.max_angular_speed, PositiveAtMost(100.0));
+  ar.Field("damping", s.damping, InRange(0.0, 1e6));
 }
 
 template <class Ar>
 void Describe(Ar& ar, NoiseSpec& n) {
   ar.Field("enabled", n.enabled);
-  ar.Field("scale", n.scale, NonNegative());
+  ar.Field("scale", n.scale, InRange(0.0, 100.0));
   ar.Field("dropout", n.dropout, InRange(0.0, 0.9));
 }
 
 template <class Ar>
 void Describe(Ar& ar, IntrinsicsSpec& i) {
-  ar.Field("width", i.width, IntAtLeast(8));
-  ar.Field("height", i.height, IntAtLeast(8));
-  ar.Field("fx", i.fx, Positive());
-  ar.Field("fy", i.fy, Positive());
-  ar.Field("cx", i.cx);
-  ar.Field("cy", i.cy);
-  ar.Field("near", i.near, Positive());
-  ar.Field("far", i.far, Positive());
+  ar.Field("width", i.width, IntInRange(8, 4096));
+  ar.Field("height", i.height, IntInRange(8, 4096));
+  ar.Field("fx", i.fx, PositiveAtMost(1e5));
+  ar.Field("fy", i.fy, PositiveAtMost(1e5));
+  ar.Field("cx", i.cx, Within(1e5));
+  ar.Field("cy", i.cy, Within(1e5));
+  ar.Field("near", i.near, PositiveAtMost(100.0));
+  ar.Field("far", i.far, PositiveAtMost(1000.0));
 }
 
 template <class Ar>
 void Describe(Ar& ar, CameraSpec& c) {
-  ar.Field("eye", c.eye);
-  ar.Field("target", c.target);
-  ar.Field("up", c.up);
+  ar.Elements("eye", c.eye, Within(100.0));
+  ar.Elements("target", c.target, Within(100.0));
+  ar.Elements("up", c.up, Within(100.0));
   ar.Field("intrinsics", c.intrinsics);
   ar.Field("noise", c.noise);
 }
@@ -139,8 +154,8 @@ void Describe(Ar& ar, CameraSpec& c) {
 template <class Ar>
 void Describe(Ar& ar, TableSpec& t) {
   ar.Field("enabled", t.enabled);
-  ar.Field("height", t.height);
-  ar.Field("friction", t.friction, NonNegative());
+  ar.Field("height", t.height, Within(10.0));
+  ar.Field("friction", t.friction, InRange(0.0, 10.0));
 }
 
 template <class Ar>
@@ -153,13 +168,13 @@ void Describe(Ar& ar, SimSpec& s) {
 
 template <class Ar>
 void Describe(Ar& ar, StopSpec& s) {
-  ar.Field("duration", s.duration, Positive());
-  ar.Field("max_steps", s.max_steps, IntAtLeast(0));
-  ar.Field("threshold", s.threshold, Positive());
-  ar.Field("stall_window", s.stall_window, Positive());
+  ar.Field("duration", s.duration, PositiveAtMost(3600.0));
+  ar.Field("max_steps", s.max_steps, IntInRange(0, 1000000));
+  ar.Field("threshold", s.threshold, PositiveAtMost(1.0));
+  ar.Field("stall_window", s.stall_window, PositiveAtMost(3600.0));
   ar.Field("stall_ratio", s.stall_ratio, InRange(0.0, 1.0));
   ar.Field("diverge_factor", s.diverge_factor, yamlio::Check<double>([](const double& v) {
-             return v > 1 ? "" : "must be > 1";
+             return (v > 1 && v <= 1e6) ? "" : "must be in (1, 1e6]";
            }));
 }
 
@@ -167,7 +182,7 @@ template <class Ar>
 void Describe(Ar& ar, PlannerSpec& p) {
   ar.Field("mode", p.mode, OneOf({"none", "targets", "auto"}));
   ar.Elements("targets", p.targets, NonNegative());
-  ar.Field("switch_threshold", p.switch_threshold, Positive());
+  ar.Field("switch_threshold", p.switch_threshold, PositiveAtMost(1.0));
 }
 
 template <class Ar>
@@ -292,12 +307,40 @@ int Scenario::MaxServoSteps() const {
 }
 
 void Scenario::Validate(const std::string& file) const {
+  if (name.empty() || name.find_first_of("/\\") != std::string::npos || name == "." || name == "..")
+    Bad(file, "name", fmt::format("'{}'", name), "must be a non-empty file name (no '/')");
   if (grippers.empty()) Bad(file, "grippers", "[]", "at least one gripper is needed");
+  if (grippers.size() > 16) Bad(file, "grippers", fmt::format("<{} grippers>", grippers.size()), "at most 16 grippers");
+  if (object.position)
+    for (int k = 0; k < 3; ++k)
+      if (std::abs((*object.position)[k]) > 100)
+        Bad(file, fmt::format("object.position[{}]", k), (*object.position)[k], "must be in [-100, 100] m");
+  for (size_t i = 0; i < grippers.size(); ++i) {
+    const GripperSpec& g = grippers[i];
+    if (g.name.empty()) Bad(file, fmt::format("grippers[{}].name", i), "''", "must be non-empty");
+    // Grasp points must lie on the object: within half its extent (+ the grasp radius and 1 cm)
+    // along x and y of O, wherever the extent is known (explicit size, or the resolved one).
+    auto check_point = [&](const Vec3d& p, const std::string& key) {
+      for (int k = 0; k < 3; ++k)
+        if (std::abs(p[k]) > 10) Bad(file, fmt::format("{}[{}]", key, k), p[k], "must be in [-10, 10] m");
+      for (int k = 0; k < 2; ++k) {
+        const double lim = 0.5 * object.size[k] + g.radius + 0.01;
+        if (object.size[k] > 0 && std::abs(p[k]) > lim)
+          Bad(file, fmt::format("{}[{}]", key, k), p[k],
+              fmt::format("must be within the object's extent: |{}| <= {} m (object.size[{}] / 2 + radius + 0.01)",
+                          "xy"[k], lim, k));
+      }
+    };
+    check_point(g.grasp, fmt::format("grippers[{}].grasp", i));
+    if (g.regrasp) check_point(*g.regrasp, fmt::format("grippers[{}].regrasp", i));
+  }
   for (size_t i = 0; i < grippers.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (grippers[i].name == grippers[j].name)
         Bad(file, fmt::format("grippers[{}].name", i), grippers[i].name, "gripper names must be unique");
   auto check_path = [&](const PathSpec& p, const std::string& key) {
+    if (p.segments.size() > 1000)
+      Bad(file, key + ".segments", fmt::format("<{} segments>", p.segments.size()), "at most 1000 segments");
     for (size_t s = 0; s < p.segments.size(); ++s)
       if (p.segments[s].grippers.size() > grippers.size())
         Bad(file, fmt::format("{}.segments[{}].grippers", key, s), p.segments[s].grippers.size(),
@@ -305,6 +348,10 @@ void Scenario::Validate(const std::string& file) const {
   };
   check_path(desired_path, "desired_path");
   check_path(initial_path, "initial_path");
+  double total = desired_path.settle + initial_path.settle;
+  for (const auto* p : {&desired_path, &initial_path})
+    for (const auto& seg : p->segments) total += seg.duration;
+  if (total > 3600) Bad(file, "desired_path + initial_path", fmt::format("{} s", total), "total path time must be <= 3600 s");
   if (desired_path.from != "rest") Bad(file, "desired_path.from", desired_path.from, "the desired path starts from rest");
   bool regrasp = false;
   for (const auto& g : grippers) regrasp = regrasp || g.regrasp.has_value();
@@ -312,6 +359,15 @@ void Scenario::Validate(const std::string& file) const {
     Bad(file, "initial_path.from", initial_path.from, "must be 'rest' when a gripper has a regrasp point");
 
   const RegionSpec& r = servo.region;
+  if (r.kind != "sections" && !r.sections.empty())
+    Bad(file, "servo.region.sections", fmt::format("<{} entries>", r.sections.size()),
+        fmt::format("only used with kind 'sections', but kind is '{}'", r.kind));
+  if (r.kind != "nodes" && !r.nodes.empty())
+    Bad(file, "servo.region.nodes", fmt::format("<{} entries>", r.nodes.size()),
+        fmt::format("only used with kind 'nodes', but kind is '{}'", r.kind));
+  bool any_gain = false;
+  for (double a : servo.axis_gains) any_gain = any_gain || a > 0;
+  if (!any_gain) Bad(file, "servo.axis_gains", "[0, 0, 0, 0, 0, 0]", "at least one axis gain must be > 0");
   if (r.kind == "sections") {
     if (r.sections.empty()) Bad(file, "servo.region.sections", "[]", "list the 1-based sections to servo");
     for (size_t i = 0; i < r.sections.size(); ++i)
@@ -332,6 +388,19 @@ void Scenario::Validate(const std::string& file) const {
   if (Norm(cr) < 1e-6 * Norm(d) * Norm(c.up)) Bad(file, "camera.up", V3(c.up), "must not be parallel to the view direction");
   if (!(c.intrinsics.near < c.intrinsics.far))
     Bad(file, "camera.intrinsics.near", c.intrinsics.near, fmt::format("must be < far ({})", c.intrinsics.far));
+  if (c.intrinsics.cx < 0 || c.intrinsics.cx > c.intrinsics.width)
+    Bad(file, "camera.intrinsics.cx", c.intrinsics.cx, fmt::format("must be in [0, width = {}] px", c.intrinsics.width));
+  if (c.intrinsics.cy < 0 || c.intrinsics.cy > c.intrinsics.height)
+    Bad(file, "camera.intrinsics.cy", c.intrinsics.cy, fmt::format("must be in [0, height = {}] px", c.intrinsics.height));
+  if (sim.dt * sim.control_rate > 1 + 1e-9)
+    Bad(file, "sim.dt", sim.dt, fmt::format("must be <= 1 / sim.control_rate ({} s): one sim step per frame at least",
+                                            1.0 / sim.control_rate));
+
+  if (planner.mode == "none" && !planner.targets.empty())
+    Bad(file, "planner.targets", fmt::format("<{} entries>", planner.targets.size()),
+        "only used with planner.mode 'targets' or 'auto', but mode is 'none'");
+  if (planner.targets.size() > 100)
+    Bad(file, "planner.targets", fmt::format("<{} entries>", planner.targets.size()), "at most 100 targets");
 
   if (planner.mode == "targets" && planner.targets.empty())
     Bad(file, "planner.targets", "[]", "mode 'targets' needs at least one time along the initial path");
