@@ -6,6 +6,9 @@ set(SOFTBENCH_BENCH_SOURCES
   catalogue.cpp
   episode_common.cpp
   suite.cpp
+  process_pool.cpp
+  sweep.cpp
+  sweep_table.cpp
   commands.cpp
 )
 # Parts that need the engine / controller modules are added as those targets appear, so this

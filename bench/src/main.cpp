@@ -7,6 +7,7 @@
 #include "softbench/bench/commands.h"
 #include "softbench/bench/demo_sag.h"
 #include "softbench/bench/suite.h"
+#include "softbench/bench/sweep.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"softbench: shape-servoing benchmark on Bullet soft bodies (see results/README.md)"};
@@ -31,6 +32,28 @@ int main(int argc, char** argv) {
   suite_cmd->add_option("--set", suite.set, "Override a key in every episode (repeatable)")->take_all();
   bool suite_no_plots = false;
   suite_cmd->add_flag("--no-plots", suite_no_plots, "Do not call the plotting scripts");
+  suite_cmd->add_flag("--resume", suite.resume, "Skip episodes whose folder already holds summary.json");
+
+  std::string sweep_name;
+  sb::bench::SweepRunOptions sweep;
+  auto* sweep_cmd = app.add_subcommand("sweep", "Run a parameter sweep (cartesian product of scenario keys x seeds)");
+  sweep_cmd->add_option("sweep", sweep_name, "Sweep YAML file or shipped name (assets/sweeps)")->required();
+  sweep_cmd->add_option("--out", sweep.out_dir, "Results folder (default results/<sweep name>)");
+  sweep_cmd->add_option("-j,--jobs", sweep.jobs, "Cells in parallel (default: all cores)");
+  sweep_cmd->add_option("--shard", sweep.shard, "Run shard i of N (1-based, e.g. 2/8): cells k with k mod N = i-1");
+  sweep_cmd->add_flag("--resume", sweep.resume, "Skip finished cells (folders with summary.json)");
+  sweep_cmd->add_flag("--force", sweep.force, "Start over in a folder that already holds cells of this sweep");
+  sweep_cmd->add_option("--set", sweep.set, "Override a key in every cell (repeatable)")->take_all();
+  bool sweep_no_plots = false;
+  sweep_cmd->add_flag("--no-plots", sweep_no_plots, "Do not call scripts/plot_sweep.py");
+
+  std::string merge_out;
+  std::vector<std::string> merge_dirs;
+  bool merge_no_plots = false;
+  auto* merge_cmd = app.add_subcommand("merge", "Merge sweep shard folders into one table (OUT may be one of them)");
+  merge_cmd->add_option("out", merge_out, "Output folder")->required();
+  merge_cmd->add_option("dirs", merge_dirs, "Shard folders")->required();
+  merge_cmd->add_flag("--no-plots", merge_no_plots, "Do not call scripts/plot_sweep.py");
 
   app.add_subcommand("list", "List the shipped scenarios and suites");
 
@@ -61,6 +84,13 @@ int main(int argc, char** argv) {
       suite.plots = !suite_no_plots;
       return sb::bench::RunSuite(spec, suite);
     }
+    if (*sweep_cmd) {
+      const sb::bench::SweepSpec spec = sb::bench::LoadSweep(sb::bench::ResolveSweepPath(sweep_name), sweep.set);
+      if (sweep.shard.size()) sb::bench::ParseShard(sweep.shard);
+      sweep.plots = !sweep_no_plots;
+      return sb::bench::RunSweep(spec, sweep);
+    }
+    if (*merge_cmd) return sb::bench::MergeSweeps(merge_out, merge_dirs, !merge_no_plots);
     if (app.got_subcommand("list")) return sb::bench::ListCommand();
     if (*resolve_cmd) return sb::bench::ResolveCommand(resolve_name, resolve_set);
     if (*sag_cmd) return sb::bench::RunDemoSag(sag);

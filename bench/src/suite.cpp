@@ -1,25 +1,19 @@
-// Suite runner: children `softbench run ...` (crash-isolated, own GL context each), a pool of
-// at most `jobs` at a time, then the summary table and gates.
+// Suite runner: the episodes run as child processes through the cell pool (process_pool.h:
+// crash-isolated, temp folder + rename, --resume, SIGINT/SIGTERM), then the summary table and gates.
 #include "softbench/bench/suite.h"
-
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <sstream>
-#include <thread>
 
 #include <fmt/format.h>
 
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/episode.h"
+#include "softbench/bench/process_pool.h"
 #include "softbench/bench/provenance.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
@@ -73,56 +67,17 @@ double NumOr(const json& j, const char* a, const char* b = nullptr) {
 std::string Mm(double v) { return std::isfinite(v) ? fmt::format("{:.1f}", v * 1e3) : "–"; }
 std::string Fixed(double v, int d) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, d) : "–"; }
 
-std::string SelfExe() {
-  std::error_code ec;
-  const auto p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("softbench") : p.string();
-}
-
-struct Job {
-  std::string name, scenario_path, dir;
-  unsigned seed = 1;
-  std::vector<std::string> set;
-  GateSpec gate;
-  pid_t pid = -1;
-  std::chrono::steady_clock::time_point start;
-  bool done = false;
-  json summary;
-};
-
-std::string Hms(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  const int t = static_cast<int>(s + 0.5);
-  return t >= 60 ? fmt::format("{}m{:02d}s", t / 60, t % 60) : fmt::format("{}s", t);
-}
-
-pid_t Spawn(const Job& j) {
-  std::vector<std::string> args = {SelfExe(), "run", j.scenario_path, "--out", j.dir, "--seed", std::to_string(j.seed)};
-  for (const auto& s : j.set) {
-    args.push_back("--set");
-    args.push_back(s);
-  }
-  std::error_code ec;
-  fs::create_directories(j.dir, ec);
-  const std::string log = j.dir + "/log.txt";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      ::close(fd);
-    }
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
 }  // namespace
+
+// Sweep files read their `gates:` with the same schema (declared in sweep.cpp).
+template void Describe<yamlio::Reader>(yamlio::Reader&, GateSpec&);
+
+void ValidateGate(const GateSpec& g, const std::string& file, const std::string& key) {
+  for (size_t i = 0; i < g.status.size(); ++i)
+    if (std::find(kStatuses.begin(), kStatuses.end(), g.status[i]) == kStatuses.end())
+      throw std::invalid_argument(fmt::format("{}: {}.status[{}] = {}: must be one of converged, stalled, "
+                                              "diverged, tracking_lost, error", file, key, i, g.status[i]));
+}
 
 SuiteSpec LoadSuite(const std::string& file) {
   std::ifstream in(file);
@@ -136,15 +91,14 @@ SuiteSpec LoadSuite(const std::string& file) {
     throw std::invalid_argument(fmt::format("{}:{}:{}: malformed YAML: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
   SuiteSpec s;
-  yamlio::Reader::ReadStruct(file, root, "", s);
+  try {
+    yamlio::Reader::ReadStruct(file, root, "", s);
+  } catch (const YAML::Exception& e) {  // e.g. a non-scalar map key
+    throw std::invalid_argument(fmt::format("{}:{}:{}: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
   if (s.episodes.empty()) throw std::invalid_argument(file + ": episodes = []: a suite needs at least one episode");
   if (s.seeds.empty()) throw std::invalid_argument(file + ": seeds = []: need at least one seed");
-  auto check_gate = [&](const GateSpec& g, const std::string& key) {
-    for (size_t i = 0; i < g.status.size(); ++i)
-      if (std::find(kStatuses.begin(), kStatuses.end(), g.status[i]) == kStatuses.end())
-        throw std::invalid_argument(fmt::format("{}: {}.status[{}] = {}: must be one of converged, stalled, "
-                                                "diverged, tracking_lost, error", file, key, i, g.status[i]));
-  };
+  auto check_gate = [&](const GateSpec& g, const std::string& key) { ValidateGate(g, file, key); };
   check_gate(s.gates, "gates");
   for (size_t i = 0; i < s.episodes.size(); ++i) {
     auto& e = s.episodes[i];
@@ -152,10 +106,19 @@ SuiteSpec LoadSuite(const std::string& file) {
     if (e.gates) check_gate(*e.gates, fmt::format("episodes[{}].gates", i));
     // Resolve now so a typo fails before any episode runs.
     const fs::path rel = fs::path(file).parent_path() / ".." / "scenarios" / e.scenario;
-    e.scenario = fs::exists(rel) ? rel.lexically_normal().string() : ResolveScenarioPath(e.scenario);
-    for (const auto& o : e.set) ParseOverride(o);
+    std::error_code ec;  // exists() throws on e.g. a name too long for a path
+    try {
+      e.scenario = fs::exists(rel, ec) ? rel.lexically_normal().string() : ResolveScenarioPath(e.scenario);
+      for (const auto& o : e.set) ParseOverride(o);
+    } catch (const std::invalid_argument& x) {
+      throw std::invalid_argument(fmt::format("{}: episodes[{}]: {}", file, i, x.what()));
+    }
   }
-  for (const auto& o : s.set) ParseOverride(o);
+  try {
+    for (const auto& o : s.set) ParseOverride(o);
+  } catch (const std::invalid_argument& x) {
+    throw std::invalid_argument(fmt::format("{}: set: {}", file, x.what()));
+  }
   return s;
 }
 
@@ -246,93 +209,55 @@ bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, co
 }
 
 int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& opt) {
-  std::vector<Job> jobs;
+  std::vector<CellJob> jobs;
+  std::vector<GateSpec> gates;
+  std::vector<std::string> names;
   for (const auto& e : suite.episodes) {
     const std::vector<unsigned>& seeds = e.seeds.empty() ? suite.seeds : e.seeds;
     std::string name = e.name.empty() ? fs::path(e.scenario).stem().string() : e.name;
     for (unsigned seed : seeds) {
-      Job j;
-      j.name = name;
+      CellJob j;
+      j.label = fmt::format("{} seed {}", name, seed);
       j.scenario_path = e.scenario;
       j.seed = seed;
-      j.dir = seeds.size() > 1 ? fmt::format("{}/{}-s{}", opt.out_dir, name, seed) : opt.out_dir + "/" + name;
+      j.id = seeds.size() > 1 ? fmt::format("{}-s{}", name, seed) : name;
       j.set = suite.set;
       j.set.insert(j.set.end(), e.set.begin(), e.set.end());
       j.set.insert(j.set.end(), opt.set.begin(), opt.set.end());
-      j.gate = e.gates ? *e.gates : suite.gates;
       jobs.push_back(std::move(j));
+      gates.push_back(e.gates ? *e.gates : suite.gates);
+      names.push_back(name);
     }
   }
-  const int max_jobs = opt.jobs > 0 ? opt.jobs : std::max(1u, std::thread::hardware_concurrency());
-  const bool tty = ::isatty(2);
+  CellPoolOptions po;
+  po.out_dir = opt.out_dir;
+  po.what = "suite " + suite.name;
+  po.jobs = opt.jobs;
+  po.timeout = suite.timeout;
+  po.resume = opt.resume;
+  po.plots = opt.plots;
   const auto t0 = std::chrono::steady_clock::now();
-  std::cerr << fmt::format("suite {}: {} episodes, {} in parallel -> {}\n", suite.name, jobs.size(), max_jobs, opt.out_dir);
-  size_t next = 0, finished = 0;
-  int running = 0;
-  double busy_seconds = 0;
-  auto finish = [&](Job& j, int wstatus) {
-    j.done = true;
-    --running;
-    ++finished;
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - j.start).count();
-    busy_seconds += secs;
-    try {
-      j.summary = ReadJsonFile(j.dir + "/summary.json");
-    } catch (const std::exception&) {
-      Scenario s;
-      s.name = j.name;
-      s.seed = j.seed;
-      j.summary = EmptySummary(s);
-      j.summary["message"] =
-          WIFSIGNALED(wstatus) ? fmt::format("episode process killed by signal {} (see log.txt)", WTERMSIG(wstatus))
-                               : fmt::format("episode process exited {} without summary.json (see log.txt)",
-                                             WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1);
-      try {
-        WriteFileAtomic(j.dir + "/summary.json", DumpJson(j.summary));
-      } catch (const std::exception&) {
-      }
-    }
-    j.summary["task"] = j.name;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = (jobs.size() - finished) * (busy_seconds / finished) / max_jobs;
-    std::cerr << fmt::format("[{}/{}] {} seed {}: {} (true RMSE {} → {} mm) in {:.1f} s{}\n", finished, jobs.size(),
-                             j.name, j.seed, j.summary.value("status", std::string("error")),
-                             Mm(NumOr(j.summary, "shape_rmse_m", "initial")), Mm(NumOr(j.summary, "shape_rmse_m", "final")),
-                             secs, tty ? fmt::format(", elapsed {}, ETA {}", Hms(elapsed), Hms(eta)) : fmt::format(", elapsed {}", Hms(elapsed)));
-  };
-  while (finished < jobs.size()) {
-    while (running < max_jobs && next < jobs.size()) {
-      Job& j = jobs[next++];
-      j.start = std::chrono::steady_clock::now();
-      j.pid = Spawn(j);
-      ++running;
-    }
-    int wstatus = 0;
-    const pid_t pid = ::waitpid(-1, &wstatus, WNOHANG);
-    if (pid > 0) {
-      for (auto& j : jobs)
-        if (j.pid == pid && !j.done) finish(j, wstatus);
-      continue;
-    }
-    // Per-episode wall-time cap: kill the child; its cell becomes "error".
-    for (auto& j : jobs) {
-      if (j.done || j.pid <= 0) continue;
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - j.start).count();
-      if (secs > suite.timeout) ::kill(j.pid, SIGKILL);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  const CellPoolResult res = RunCells(jobs, po);
+  // Tables hold the finished cells (all of them, unless interrupted).
   std::vector<json> summaries;
   std::vector<std::string> fails;
-  for (auto& j : jobs) {
-    summaries.push_back(j.summary);
-    fails.push_back(CheckGate(j.gate, j.summary));
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    if (!res.summaries[i]) continue;
+    json s = *res.summaries[i];
+    s["task"] = names[i];
+    fails.push_back(CheckGate(gates[i], s));
+    summaries.push_back(std::move(s));
   }
   const bool ok = WriteSuiteSummary(opt.out_dir, suite.name, summaries, fails);
-  if (opt.plots) RunPlotScript("suite", opt.out_dir);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (res.signal) {
+    std::cerr << fmt::format("suite {}: interrupted after {}; {} of {} episodes in {}/summary.md; rerun with --resume\n",
+                             suite.name, FormatDuration(total), summaries.size(), jobs.size(), opt.out_dir);
+    return 128 + res.signal;
+  }
+  if (opt.plots) RunPlotScript("suite", opt.out_dir);
   std::cerr << fmt::format("suite {}: gates {} in {}; see {}/summary.md\n", suite.name, ok ? "passed" : "FAILED",
-                           Hms(total), opt.out_dir);
+                           FormatDuration(total), opt.out_dir);
   return ok ? 0 : 1;
 }
 

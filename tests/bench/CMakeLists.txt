@@ -17,3 +17,15 @@ add_test(NAME bench_determinism
                  -DSCENARIO=${PROJECT_SOURCE_DIR}/assets/scenarios/T2.3.yaml
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/determinism.cmake)
 set_tests_properties(bench_determinism PROPERTIES LABELS slow ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
+# Sweeps (issue 7) and interrupted suites/sweeps (issue 8).
+softbench_add_test(test_bench_sweep SOURCES test_sweep.cpp LIBS softbench::bench)
+target_compile_definitions(test_bench_sweep PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+add_test(NAME bench_sweep_shard_merge
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sweep_shard
+                 -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shard.cmake)
+add_test(NAME bench_sweep_kill_resume
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sweep_resume
+                 -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.cmake)
+set_tests_properties(bench_sweep_shard_merge bench_sweep_kill_resume PROPERTIES LABELS slow
+                     ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")

@@ -1,7 +1,8 @@
 #pragma once
 /// Suites (assets/suites/*.yaml): a list of scenarios × seeds with overrides and gates.
 /// Each episode runs in a child process (`softbench run`), so episodes own their world and GL
-/// context and a crash takes down one cell only. Writes into out_dir: one folder per episode,
+/// context and a crash takes down one cell only; each folder appears atomically (temp + rename)
+/// and `resume` skips the finished ones. Writes into out_dir: one folder per episode,
 /// summary.md, summary.csv, summary.json {episodes, gates{passed, failures}}, fps.png.
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -49,12 +50,19 @@ struct SuiteRunOptions {
   int jobs = 0;                       ///< 0 = all hardware threads
   std::vector<std::string> set;       ///< CLI overrides applied last to every episode
   bool plots = true;
+  /// Skip episodes whose folder already holds summary.json (see process_pool.h). Without it,
+  /// every episode reruns and replaces its folder when it finishes.
+  bool resume = false;
 };
 
 /// Evaluates one gate on an episode summary; returns "" on pass, else why it failed.
 std::string CheckGate(const GateSpec& gate, const nlohmann::json& summary);
 
-/// Runs the suite; returns the process exit code (0 = all gates passed, 1 = a gate failed).
+/// Throws std::invalid_argument "<file>: <key>.status[i] = x: must be one of ..." for an unknown status.
+void ValidateGate(const GateSpec& gate, const std::string& file, const std::string& key);
+
+/// Runs the suite; returns the process exit code (0 = all gates passed, 1 = a gate failed,
+/// 128 + signal when interrupted by SIGINT/SIGTERM: the tables then hold the finished episodes).
 int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& options);
 
 /// Writes summary.md/csv/json for already-finished episode summaries (used by RunSuite).

@@ -1,0 +1,59 @@
+#pragma once
+/// Child-process cell runner shared by `softbench suite` and `softbench sweep`.
+///
+/// Every cell is one episode run as a child `softbench run SCENARIO --out DIR/<id>.tmp-<pid>`
+/// (crash-isolated, own GL context). When the child ends, the temp folder is renamed to
+/// DIR/<id>: a cell folder holding summary.json is finished, a `*.tmp-*` folder never is.
+/// Consequences (issue 8): kill -9 of the parent leaves finished cells plus temp folders
+/// (children die with the parent through PR_SET_PDEATHSIG), and `resume` skips the finished
+/// cells and deletes the temp folders of the cells it is about to run.
+/// SIGINT/SIGTERM: no new cells start, the cells in flight are killed and their temp folders
+/// removed, and RunCells returns with `signal` set (the caller writes its tables and exits
+/// 128 + signal).
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sb::bench {
+
+struct CellJob {
+  std::string id;                 ///< folder name under the out dir (a valid file name)
+  std::string label;              ///< shown in progress lines
+  std::string scenario_path;
+  unsigned seed = 1;
+  std::vector<std::string> set;   ///< "key=value" overrides, in order
+};
+
+struct CellPoolOptions {
+  std::string out_dir;
+  std::string what = "cells";     ///< progress header, e.g. "suite ci"
+  int jobs = 0;                   ///< 0 = all hardware threads
+  double timeout = 900.0;         ///< per-cell wall-time cap [s]; the cell becomes status error
+  bool resume = false;            ///< skip cells whose folder holds summary.json
+  bool plots = true;              ///< false: pass --no-plots to the children
+};
+
+struct CellPoolResult {
+  /// One per job, in job order; empty = not finished (interrupted before it ended).
+  std::vector<std::optional<nlohmann::json>> summaries;
+  size_t resumed = 0;             ///< cells skipped because already finished
+  int signal = 0;                 ///< SIGINT / SIGTERM when interrupted, else 0
+};
+
+/// Runs the cells (at most `jobs` children at a time), prints one progress line per finished
+/// cell with elapsed time and ETA. A child that crashes, times out or writes no summary
+/// yields an "error" summary (written into its cell folder), never an exception.
+/// Precondition: ids are unique. Installs SIGINT/SIGTERM handlers for its duration only.
+CellPoolResult RunCells(const std::vector<CellJob>& jobs, const CellPoolOptions& options);
+
+/// True when DIR/<id>/summary.json exists (the cell finished in an earlier run).
+bool CellFinished(const std::string& out_dir, const std::string& id);
+
+/// Removes DIR/<id>.tmp-* folders for the given ids (left by a killed run). Returns how many.
+size_t RemoveStaleCellTemps(const std::string& out_dir, const std::vector<std::string>& ids);
+
+/// "1m05s" / "42s" ("?" if not finite).
+std::string FormatDuration(double seconds);
+
+}  // namespace sb::bench
