@@ -24,7 +24,7 @@ set(SOFTBENCH_HAVE_EPISODES OFF)
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/episode.cpp)
   set(SOFTBENCH_HAVE_EPISODES ON)
-  list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp)
+  list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp figures.cpp)
   list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo)
 else()
   list(APPEND SOFTBENCH_BENCH_SOURCES episode_stub.cpp)

@@ -27,6 +27,8 @@ int RunCommand(const RunCommandOptions& o) {
   EpisodeOptions eo;
   eo.plots = o.plots;
   eo.verbose = o.verbose;
+  eo.figures = o.figures;
+  eo.max_wall_seconds = o.timeout;
   const nlohmann::json summary = RunEpisode(s, out, eo);
   const std::string status = summary.value("status", std::string("error"));
   auto mm = [](const nlohmann::json& j) { return j.is_number() ? fmt::format("{:.2f}", j.get<double>() * 1e3) : "–"; };

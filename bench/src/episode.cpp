@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "softbench/bench/episode.h"
+#include "softbench/bench/figures.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/common/camera.h"
 #include "softbench/lattice/lattice.h"
@@ -188,6 +189,7 @@ class Runner {
 
   nlohmann::json Run() {
     const auto t0 = Clock::now();
+    t_start_ = t0;
     try {
       Setup();
       DesiredPhase();
@@ -291,6 +293,8 @@ class Runner {
 
   // ---- one frame: sim -> render -> track -------------------------------------------
   void Frame(const std::vector<Twist>& twists, Row* row) {
+    // The servo loop checks the cap itself (to keep its summary); other phases end here.
+    if (!in_servo_ && TimedOut()) throw EpisodeError("timeout", TimeoutMessage());
     auto t = Clock::now();
     world_->SetAllGripperTwists(twists);
     sim::StepResult sr = s_.sim.mode == "quasi_static" ? world_->Command(twists, frame_dt_) : world_->Advance(frame_dt_);
@@ -391,7 +395,47 @@ class Runner {
     RunPath(s_.desired_path, "desired", [](double) {});
     s_star_ = tracker_->LatticeShape();
     truth_star_ = world_->Evaluate(samples_);
+    if (eo_.figures) fig_.desired = Snapshot();
     MakeRegion();
+  }
+
+  // ---- caps and figures --------------------------------------------------------------
+  bool TimedOut() const {
+    return eo_.max_wall_seconds > 0 &&
+           std::chrono::duration<double>(Clock::now() - t_start_).count() > eo_.max_wall_seconds;
+  }
+  std::string TimeoutMessage() const {
+    return fmt::format("wall-time cap of {} s exceeded at t = {:.2f} s (simulated)", eo_.max_wall_seconds, time_);
+  }
+  ShapeSnapshot Snapshot() const {
+    ShapeSnapshot sn;
+    sn.surface_W = world_->SurfaceMesh();
+    sn.X_WG = GripperPoses();
+    sn.lattice_W = tracker_->LatticeShape();
+    return sn;
+  }
+  void WriteFigures() {
+    summary_["figures"] = nlohmann::json::array();
+    if (!eo_.figures) return;
+    // An episode that stopped mid-servo (timeout, divergence) still gets its final figure.
+    if (fig_.initial && !fig_.final && world_) {
+      try {
+        fig_.final = Snapshot();
+      } catch (const std::exception&) {
+      }
+    }
+    if (model_) fig_.lattice_edges = GraphEdges(model_->NeighbourOffsets(), model_->NeighbourIndices());
+    fig_.eye_W = V(s_.camera.eye), fig_.target_W = V(s_.camera.target), fig_.up_W = V(s_.camera.up);
+    fig_.table = s_.table.enabled;
+    fig_.table_height = s_.table.height;
+    std::vector<std::string> files;
+    const std::string warn = WriteShapeFigures(dir_, fig_, &files);
+    summary_["figures"] = files;
+    if (!warn.empty()) {
+      std::cerr << "warning: " << warn << "\n";
+      std::string m = summary_.value("message", std::string());
+      summary_["message"] = m.empty() ? warn : m + "; " + warn;
+    }
   }
 
   void InitialPhase() {
@@ -484,6 +528,8 @@ class Runner {
     std::optional<servo::TargetPlanner> planner;
     if (use_planner) planner.emplace(*model_, targets, servoed_, po);
 
+    in_servo_ = true;
+    if (eo_.figures) fig_.initial = Snapshot();
     const int max_steps = s_.MaxServoSteps();
     const double t_servo0 = time_;
     double initial_lattice = NAN, initial_shape = NAN;
@@ -500,6 +546,11 @@ class Runner {
       const double shape = Rms(truth_, truth_star_, &region_points_);
       if (steps == 0) initial_lattice = lat_final, initial_shape = shape;
       last_lattice = lat_final, last_shape = shape;
+      if (TimedOut()) {
+        status = "timeout";
+        message = TimeoutMessage();
+        break;
+      }
       if (lat_final < s_.stop.threshold) {
         status = "converged";
         message.clear();
@@ -567,6 +618,7 @@ class Runner {
     summary_["shape_rmse_m"] = {{"initial", Num(initial_shape)}, {"final", Num(last_shape)}};
     summary_["servo_seconds"] = time_ - t_servo0;
     summary_["servoed_nodes"] = servoed_.size();
+    if (eo_.figures) fig_.final = Snapshot();
   }
 
   void Finish() {
@@ -590,6 +642,7 @@ class Runner {
     } catch (const std::exception& e) {
       std::cerr << "warning: " << e.what() << "\n";
     }
+    WriteFigures();
     WriteFileAtomic(dir_ + "/summary.json", DumpJson(summary_));
     if (eo_.plots) RunPlotScript("episode", dir_);
   }
@@ -617,6 +670,9 @@ class Runner {
   int lost_frames_ = 0;
   std::string lost_reason_;
   bool last_servo_stalled_ = false;
+  bool in_servo_ = false;
+  Clock::time_point t_start_ = Clock::now();
+  ShapeFigureInputs fig_;
   std::vector<std::vector<int>> gripped_;
   std::vector<int> servoed_, region_points_;
   std::optional<Points> s_star_;
@@ -627,6 +683,8 @@ class Runner {
 }  // namespace
 
 nlohmann::json RunEpisode(const Scenario& scenario, const std::string& dir, const EpisodeOptions& options) {
+  if (!(options.max_wall_seconds >= 0))
+    throw std::invalid_argument(fmt::format("max_wall_seconds = {}: must be >= 0 (0 = no cap)", options.max_wall_seconds));
   Scenario s = scenario;
   ResolveEngineDefaults(&s);  // throws std::invalid_argument for a bad object spec
   WriteEpisodeHeader(s, dir);

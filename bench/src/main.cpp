@@ -22,6 +22,10 @@ int main(int argc, char** argv) {
   bool run_no_plots = false;
   run_cmd->add_flag("--no-plots", run_no_plots, "Do not call the plotting script");
   run_cmd->add_flag("-v,--verbose", run.verbose, "One line per servo frame on stderr");
+  bool run_no_figures = false;
+  run_cmd->add_flag("--no-figures", run_no_figures, "Do not write desired/initial/final.png");
+  run_cmd->add_option("--timeout", run.timeout, "Wall-time cap of the episode [s] (status timeout); 0 = none")
+      ->check(CLI::NonNegativeNumber);
 
   std::string suite_name;
   sb::bench::SuiteRunOptions suite;
@@ -76,6 +80,7 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) {
       run.plots = !run_no_plots;
+      run.figures = !run_no_figures;
       return sb::bench::RunCommand(run);
     }
     if (*suite_cmd) {

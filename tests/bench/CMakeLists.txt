@@ -29,3 +29,10 @@ add_test(NAME bench_sweep_kill_resume
                  -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.cmake)
 set_tests_properties(bench_sweep_shard_merge bench_sweep_kill_resume PROPERTIES LABELS slow
                      ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
+# Shape figures and the wall-time cap (issue 6): PNGs written / switched off, --timeout status.
+add_test(NAME bench_figures_timeout
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/figures_timeout
+                 -DSCENARIO=${PROJECT_SOURCE_DIR}/assets/scenarios/T2.1.yaml
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/figures_timeout.cmake)
+set_tests_properties(bench_figures_timeout PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")

@@ -13,6 +13,8 @@ struct RunCommandOptions {
   std::vector<std::string> set;    ///< "key.path=value"
   bool plots = true;
   bool verbose = false;
+  bool figures = true;             ///< desired/initial/final.png (EpisodeOptions::figures)
+  double timeout = 0;              ///< wall-time cap [s], 0 = none (EpisodeOptions::max_wall_seconds)
 };
 /// 0 when the episode converged, 3 for any other status (the results are written either way).
 int RunCommand(const RunCommandOptions& o);

@@ -1,7 +1,8 @@
 #pragma once
 /// One episode (paper §VI-A): rest → grasp → track → desired path (record s* and the true
 /// desired surface) → initial path (re-grasp if asked) → servo until a stop criterion.
-/// Writes into out_dir: scenario.resolved.yaml, meta.json, steps.csv, summary.json (and plots).
+/// Writes into out_dir: scenario.resolved.yaml, meta.json, steps.csv, summary.json (and plots,
+/// and the shape figures desired.png / initial.png / final.png, see figures.h).
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -11,13 +12,20 @@ namespace sb::bench {
 
 /// Episode statuses (summary.json "status").
 ///  converged: lattice RMSE over the servoed nodes < stop.threshold;
-///  stalled: no progress over stop.stall_window, or the servo-phase cap reached;
+///  stalled: no progress over stop.stall_window, or the servo-phase cap reached (stop.duration /
+///           stop.max_steps; message "servo-phase cap reached (N steps)");
 ///  diverged: error grew beyond stop.diverge_factor × initial, or the simulation diverged;
 ///  tracking_lost: the camera saw nothing of the object / the tracker failed;
+///  timeout: the wall-time cap EpisodeOptions::max_wall_seconds was exceeded (checked once per
+///           frame, any phase); steps.csv holds the frames run so far and summary.json is written.
 ///  error: the episode could not run (the message says why).
 struct EpisodeOptions {
   bool plots = true;    ///< call scripts/plot_episode.py (skipped with a warning if unavailable)
   bool verbose = false; ///< one line per servo frame on stderr
+  /// Write desired.png / initial.png / final.png (true surfaces, see figures.h). A figure that
+  /// fails is a warning appended to summary "message", never a failed episode.
+  bool figures = true;
+  double max_wall_seconds = 0;  ///< wall-time cap of the whole episode [s]; 0 = none; < 0 invalid
 };
 
 /// Never throws for numerical outcomes (they become the status); throws std::invalid_argument

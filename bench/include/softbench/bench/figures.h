@@ -1,0 +1,47 @@
+#pragma once
+/// Shape figures of an episode (paper figs. 8–13 convention): the TRUE simulator surface at the
+/// desired configuration (red), at the start of servoing and at the end (green), rendered with
+/// render::FigureRenderer and written as PNGs:
+///   desired.png  the desired shape alone (red, opaque), with the recorded lattice s*;
+///   initial.png  initial shape (green) + desired (red, semi-transparent), tracked lattice;
+///   final.png    final shape (green) + desired (red, semi-transparent), tracked lattice.
+/// Only the figures whose snapshots exist are written (an episode that ends before servoing
+/// has no initial/final snapshot).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "softbench/common/geometry.h"
+
+namespace sb::bench {
+
+/// One captured instant: the true surface mesh (world frame [m]), the gripper poses and the
+/// tracked lattice nodes (3×nl, may be empty).
+struct ShapeSnapshot {
+  TriangleMesh surface_W;
+  std::vector<Isometry3> X_WG;
+  Points lattice_W;
+};
+
+struct ShapeFigureInputs {
+  std::optional<ShapeSnapshot> desired, initial, final;
+  Eigen::Matrix2Xi lattice_edges;  ///< node-index pairs of the lattice graph (may be empty)
+  bool draw_lattice = true;
+  /// Viewing direction and up vector of the figure camera (world) — the scenario camera's.
+  /// The figure camera looks along (target − eye) but is placed so that every snapshot's
+  /// surface fits the image (a fixed camera often crops or shows the shape tiny).
+  Vec3 eye_W = Vec3(0, -0.5, 1.0), target_W = Vec3::Zero(), up_W = Vec3::UnitY();
+  bool table = false;          ///< draw the table plane
+  double table_height = 0.0;   ///< [m]
+  int width = 800, height = 600;
+};
+
+/// Writes the figures into dir. Never throws: returns "" on success or a one-line warning
+/// (what failed) — figures must never make an episode fail.
+std::string WriteShapeFigures(const std::string& dir, const ShapeFigureInputs& in,
+                              std::vector<std::string>* written = nullptr);
+
+/// Unique undirected edges of a CSR neighbour graph (offsets size nl+1, indices), i < j.
+Eigen::Matrix2Xi GraphEdges(const std::vector<int>& offsets, const std::vector<int>& indices);
+
+}  // namespace sb::bench
