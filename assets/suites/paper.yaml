@@ -20,7 +20,12 @@ episodes:
   - {scenario: T3.3.yaml}
   - {scenario: T3.4.yaml}
   - {scenario: S1.yaml}
-  - {scenario: S2.yaml, gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}  # must fail (true shape), as in the paper
+  # S2 (curved down -> up against gravity, no plan): the paper's Jacobian must fail as in the
+  # paper (true shape: final > 5 mm and < 90 % reduction; measured seed 1: 23.4 -> 6.1 mm, 74 %).
+  # Finding: the exact ARAP Jacobian drives the Bullet sheet through the flat shape (also with
+  # twice the bend/compression, E 1e5 / 2e4): recorded, not gated — see assets/scenarios/S2.yaml.
+  - {scenario: S2.yaml, name: S2-paper, set: ["servo.jacobian=paper"], gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}
+  - {scenario: S2.yaml, name: S2-exact, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
   - {scenario: S3.yaml}
   # C1-arapss is the comparison baseline (surface-only numeric Jacobian): recorded, not gated.
   - {scenario: C1.yaml, name: C1-arapss, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
