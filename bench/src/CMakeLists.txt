@@ -10,6 +10,7 @@ set(SOFTBENCH_BENCH_SOURCES
   sweep.cpp
   sweep_table.cpp
   commands.cpp
+  jacobians_cmd.cpp
 )
 # Parts that need the engine / controller modules are added as those targets appear, so this
 # file stays valid while the other modules are being written.
@@ -25,6 +26,7 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/episode.cpp)
   set(SOFTBENCH_HAVE_EPISODES ON)
   list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp figures.cpp)
+  list(APPEND SOFTBENCH_BENCH_SOURCES sim_jacobian.cpp)
   list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo)
 else()
   list(APPEND SOFTBENCH_BENCH_SOURCES episode_stub.cpp)

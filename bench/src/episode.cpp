@@ -12,6 +12,7 @@
 #include "softbench/bench/episode.h"
 #include "softbench/bench/figures.h"
 #include "softbench/bench/results_io.h"
+#include "sim_jacobian.h"
 #include "softbench/common/camera.h"
 #include "softbench/lattice/lattice.h"
 #include "softbench/render/depth_camera.h"
@@ -92,6 +93,8 @@ void ResolveEngineDefaults(Scenario* s) {
   o.mass_damping = m.mass_damping;
   o.position = A(c);
   if (s->sim.dt <= 0) s->sim.dt = sim::WorldOptions{}.dt;
+  // Auto: the sim Jacobian costs 1 + 12·m settles, so it is reused for 20 frames (2/3 s).
+  if (s->servo.jacobian_every == 0) s->servo.jacobian_every = s->servo.jacobian == "sim" ? 20 : 1;
 }
 
 struct Twists {
@@ -504,17 +507,13 @@ class Runner {
     so.converged_rmse = s_.stop.threshold;
     so.stall_window = s_.stop.stall_window;
     so.stall_min_progress = s_.stop.stall_ratio;
-    so.jacobian_options.exact.compute_jsg = false;
-    // "numeric" in the control loop (ARAP-SS style): perturb the 6 m gripper DOFs, not every
-    // gripped node, with a solver tolerance that suits a 30 Hz loop rather than a reference.
-    so.jacobian_options.numeric.per_node = false;
-    so.jacobian_options.numeric.step = 1e-3;
-    so.jacobian_options.numeric.solve = {60, 1e-7};
+    so.jacobian_every = std::max(1, s_.servo.jacobian_every);
+    so.jacobian_options = ControlLoopJacobianOptions();  // numeric: ARAP-SS style, see sim_jacobian.h
     // Gripped nodes for the servo: the tracker's known nodes of the current grasp.
     std::vector<Vec3> origins;
     for (const auto& X : GripperPoses()) origins.push_back(X.translation());
     servo::NodePartition part = servo::MakePartition(*model_, gripped_, servo::Without(servoed_, gripped_));
-    servo::ShapeServo servo(*model_, part, so);
+    servo::ShapeServo servo = MakeServo(part, so);
 
     std::vector<Points> targets(snapshots_.rbegin(), snapshots_.rend());
     targets.push_back(*s_star_);
@@ -562,6 +561,13 @@ class Runner {
         status = "diverged";
         message = fmt::format("lattice RMSE {:.1f} mm > {} x initial", lat_final * 1e3, s_.stop.diverge_factor);
         break;
+      }
+      if (eo_.servo_probe) {  // before the timed part: a probe's cost is not servo cost
+        ServoProbeContext pc;
+        pc.step = steps, pc.time = time_ - t_servo0, pc.scenario = &s_, pc.model = &*model_, pc.partition = &part;
+        pc.s = &tracker_->LatticeShape(), pc.R = &tracker_->NodeRotations(), pc.target = target;
+        pc.X_WG = GripperPoses(), pc.world = world_.get(), pc.samples = &samples_, pc.p_u = &p_u_;
+        eo_.servo_probe(pc);
       }
       Row row;
       row.phase = "servo";
@@ -619,6 +625,17 @@ class Runner {
     summary_["servo_seconds"] = time_ - t_servo0;
     summary_["servoed_nodes"] = servoed_.size();
     if (eo_.figures) fig_.final = Snapshot();
+  }
+
+  // The controller; for `sim` its Jacobian is finite differences on clones of world_ with
+  // the model stiffness (sim_jacobian.h); the world is read, never stepped, by the provider.
+  servo::ShapeServo MakeServo(const servo::NodePartition& part, const servo::ServoOptions& so) {
+    if (s_.servo.jacobian != "sim") return servo::ShapeServo(*model_, part, so);
+    SimJacobianOptions jo;
+    jo.stiffness_scale = s_.servo.sim_stiffness_scale;
+    auto sj = std::make_shared<SimJacobian>(*model_, part.servoed, samples_, p_u_, jo);
+    auto fn = [this, sj](const servo::JacobianInput&) { return sj->Compute(*world_); };
+    return servo::ShapeServo(*model_, part, so, servo::MakeFunctionJacobian("sim", fn));
   }
 
   void Finish() {

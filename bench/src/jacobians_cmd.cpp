@@ -112,7 +112,12 @@ class Comparison {
     const auto& part = *c.partition;
     const int m = part.NumGrippers();
     if (providers_.empty()) {
-      const servo::JacobianOptions jo = ControlLoopJacobianOptions();
+      // The reference "numeric": the control loop's 6 m gripper DOFs, but a step and solver
+      // tolerance that make it a reference (the loop's {60 it, 1e-7} stops short: measured
+      // 0.5 relative error vs exact on T2.1, status not_converged).
+      servo::JacobianOptions jo = ControlLoopJacobianOptions();
+      jo.numeric.step = 1e-4;
+      jo.numeric.solve = {1000, 1e-10};
       for (const auto& n : VariantNames())
         if (n != "sim") providers_[n] = servo::MakeJacobian(n, *c.model, part, jo);
       SimJacobianOptions so;

@@ -6,6 +6,7 @@
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/commands.h"
 #include "softbench/bench/demo_sag.h"
+#include "softbench/bench/jacobians.h"
 #include "softbench/bench/suite.h"
 #include "softbench/bench/sweep.h"
 
@@ -76,6 +77,21 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 20));
   sag_cmd->add_flag("--quick", sag.quick, "Two objects, three values (smoke test)");
 
+  sb::bench::JacobiansCommandOptions jac;
+  auto* jac_cmd = app.add_subcommand(
+      "jacobians", "Every Jacobian variant on the same states of one episode (jacobians.json/csv); or a study file");
+  jac_cmd->add_option("scenario", jac.scenario, "Scenario (path or shipped name) or a study file (assets/jacobians/)")
+      ->required();
+  jac_cmd->add_option("--out", jac.out_dir, "Results folder (default results/jacobians_<name>)");
+  jac_cmd->add_option("--frames", jac.frames, "N = every N-th servo frame, or a list a,b,c (default 15)");
+  jac_cmd->add_option("--twists", jac.twists, "Random gripper twists per frame for the motion cosines (default 8)")
+      ->check(CLI::PositiveNumber);
+  jac_cmd->add_flag("--dump", jac.dump, "Write every J_sp as Matrix Market (matrices/step<N>_<variant>.mtx)");
+  jac_cmd->add_option("--set", jac.set, "Override a scenario key (repeatable)")->take_all();
+  jac_cmd->add_option("--seed", jac.seed, "Seed (overrides the scenario's)");
+  bool jac_no_plots = false;
+  jac_cmd->add_flag("--no-plots", jac_no_plots, "Do not call scripts/plot_jacobians.py");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run_cmd) {
@@ -99,6 +115,10 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("list")) return sb::bench::ListCommand();
     if (*resolve_cmd) return sb::bench::ResolveCommand(resolve_name, resolve_set);
     if (*sag_cmd) return sb::bench::RunDemoSag(sag);
+    if (*jac_cmd) {
+      jac.plots = !jac_no_plots;
+      return sb::bench::JacobiansCommand(jac);
+    }
   } catch (const std::invalid_argument& e) {
     std::cerr << "softbench: " << e.what() << "\n";
     return 2;

@@ -121,6 +121,8 @@ void Describe(Ar& ar, ServoSpec& s) {
   ar.Field("max_linear_speed", s.max_linear_speed, PositiveAtMost(10.0));
   ar.Field("max_angular_speed", s.max_angular_speed, PositiveAtMost(100.0));
   ar.Field("damping", s.damping, InRange(0.0, 1e6));
+  ar.Field("jacobian_every", s.jacobian_every, IntInRange(0, 100000));  // 0 = auto (see scenario.h)
+  ar.Field("sim_stiffness_scale", s.sim_stiffness_scale, PositiveAtMost(1e6));
 }
 
 template <class Ar>

@@ -36,3 +36,15 @@ add_test(NAME bench_figures_timeout
                  -DSCENARIO=${PROJECT_SOURCE_DIR}/assets/scenarios/T2.1.yaml
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/figures_timeout.cmake)
 set_tests_properties(bench_figures_timeout PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
+# The bench's "sim" Jacobian (needs the engine and controller; private header in bench/src).
+if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
+  softbench_add_test(test_sim_jacobian SOURCES test_sim_jacobian.cpp LIBS softbench::bench)
+  target_include_directories(test_sim_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
+  # `softbench jacobians` end to end: jacobians.json keys, no NaN, exact ≈ numeric, paper farther.
+  add_test(NAME bench_jacobians_smoke
+           COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/jacobians
+                   -DSCENARIO=${PROJECT_SOURCE_DIR}/assets/scenarios/T2.1.yaml
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/jacobians_smoke.cmake)
+  set_tests_properties(bench_jacobians_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+endif()

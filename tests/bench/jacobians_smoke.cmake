@@ -1,6 +1,6 @@
 # ctest: `softbench jacobians` on a shortened scenario at servo frame 0; checks jacobians.json
 # (keys of every variant, no NaN/inf), jacobians.csv, a dumped .mtx, and two properties:
-# exact agrees with numeric (rel. err < 1e-3 with the control loop's numeric options) and
+# exact agrees with the reference numeric (rel. err < 1e-3) and
 # paper is farther from numeric than exact (paper's A_i on absolute coordinates).
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${SOFTBENCH} jacobians ${SCENARIO} --out ${OUT} --frames 0, --twists 2 --dump --no-plots

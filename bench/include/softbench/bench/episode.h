@@ -4,11 +4,45 @@
 /// Writes into out_dir: scenario.resolved.yaml, meta.json, steps.csv, summary.json (and plots,
 /// and the shape figures desired.png / initial.png / final.png, see figures.h).
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "softbench/bench/scenario.h"
+#include "softbench/common/geometry.h"
+
+// Forward declarations keep the engine and controller headers out of this one.
+namespace sb::sim {
+class SimWorld;
+struct SurfaceSample;
+}  // namespace sb::sim
+namespace sb::lattice {
+class LatticeModel;
+}
+namespace sb::servo {
+struct NodePartition;
+}
 
 namespace sb::bench {
+
+/// What a servo probe sees at one servo frame, just before the controller's Step (all
+/// pointers valid only during the call). The world is the ground truth: a probe may Clone it
+/// but must not step it (const).
+struct ServoProbeContext {
+  int step = 0;                          ///< servo frame index (0 = first servo frame)
+  double time = 0.0;                     ///< simulated time since the servo phase began [s]
+  const Scenario* scenario = nullptr;    ///< resolved scenario
+  const lattice::LatticeModel* model = nullptr;
+  const servo::NodePartition* partition = nullptr;   ///< the controller's partition
+  const Points* s = nullptr;             ///< tracked lattice s^c (3×nl) [m]
+  const std::vector<Mat3>* R = nullptr;  ///< tracker rotations at s^c (lattice::Rotations)
+  const Points* target = nullptr;        ///< current target lattice (3×nl) [m]
+  std::vector<Isometry3> X_WG;           ///< gripper poses (world) [m]
+  const sim::SimWorld* world = nullptr;  ///< ground truth (read-only)
+  const std::vector<sim::SurfaceSample>* samples = nullptr;  ///< rest-surface samples (truth side)
+  const Points* p_u = nullptr;           ///< their rest positions = the controller's p^u [m]
+};
+using ServoProbe = std::function<void(const ServoProbeContext&)>;
 
 /// Episode statuses (summary.json "status").
 ///  converged: lattice RMSE over the servoed nodes < stop.threshold;
@@ -22,6 +56,9 @@ namespace sb::bench {
 struct EpisodeOptions {
   bool plots = true;    ///< call scripts/plot_episode.py (skipped with a warning if unavailable)
   bool verbose = false; ///< one line per servo frame on stderr
+  /// Called at every servo frame before the controller step (e.g. `softbench jacobians`).
+  /// Its cost is not counted in the servo timings. Exceptions end the episode (status error).
+  ServoProbe servo_probe;
   /// Write desired.png / initial.png / final.png (true surfaces, see figures.h). A figure that
   /// fails is a warning appended to summary "message", never a failed episode.
   bool figures = true;

@@ -8,7 +8,8 @@
 ///                                 world, by central differences on clones, sim_jacobian.h);
 ///   mean_cos_vs_numeric           the same against J_numeric ξ;
 ///   sigma_min, ms                 smallest singular value of J_sp, cost of Compute [ms].
-/// "numeric" uses the control loop's options (6 m gripper DOFs, 1 mm, ARAP {60 it, 1e-7});
+/// "numeric" perturbs the 6 m gripper DOFs like the control loop's, but as a reference: step
+/// 0.1 mm, ARAP solve {1000 it, 1e-10} (the loop's {60 it, 1e-7} does not converge);
 /// "sim" uses servo.sim_stiffness_scale.
 ///
 /// Outputs in out_dir: jacobians.json, jacobians.csv, jacobians_*.png, episode/ (the episode's

@@ -118,6 +118,14 @@ struct ServoSpec {
   double max_linear_speed = 0.05;       ///< per gripper [m/s]
   double max_angular_speed = 0.5;       ///< per gripper [rad/s]
   double damping = 1e-4;                ///< damped pseudo-inverse [-]
+  /// Control frames between Jacobian recomputations (servo::ServoOptions::jacobian_every;
+  /// the last J_sp is reused in between). 0 = auto: 1 for the ARAP variants, 20 for `sim`
+  /// (1 + 12·m Bullet settles per recomputation); the resolved scenario states the value.
+  int jacobian_every = 0;
+  /// `sim` only: model stiffness of the Jacobian's Bullet clone = this × the true stiffness
+  /// (E for tet kinds, stretch and bend for mass-spring kinds) [-]; the stiffness-mismatch
+  /// baseline (issue 7). The ground truth is never changed.
+  double sim_stiffness_scale = 1.0;
   bool operator==(const ServoSpec&) const = default;
 };
 
