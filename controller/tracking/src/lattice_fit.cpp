@@ -1,5 +1,7 @@
 #include "softbench/tracking/lattice_fit.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <chrono>
@@ -40,6 +42,31 @@ Mat3 PolarNewton(const Mat3& F) {
     if (d < 1e-13) return X;
   }
   return PolarSvd(F);
+}
+
+// Refines R towards the rotation maximising f(R) = tr(Rᵀ F) by Newton steps on SO(3),
+// R <- exp([θ]×) R. With M = F Rᵀ: gradient v = (M₃₂ − M₂₃, M₁₃ − M₃₁, M₂₁ − M₁₂), Hessian
+// −(tr M · I − sym M), so θ = (tr M · I − sym M)⁻¹ v; quadratic convergence from a warm
+// start. f has a single local maximum on SO(3) (its other critical points are saddles or
+// the minimum, where the Hessian is not definite), so a definite Hessian on every step
+// means the iteration climbs to the same rotation the SVD gives. Returns false (R
+// unspecified) when the start is too far: the caller then takes the cold polar.
+bool RefineRotation(const Mat3& F, Mat3* R) {
+  for (int it = 0; it < 8; ++it) {
+    const Mat3 M = F * R->transpose();
+    const Vec3 v(M(2, 1) - M(1, 2), M(0, 2) - M(2, 0), M(1, 0) - M(0, 1));
+    Mat3 H = -0.5 * (M + M.transpose());
+    H.diagonal().array() += M.trace();
+    const Eigen::LLT<Mat3> llt(H);
+    if (llt.info() != Eigen::Success) return false;
+    const Vec3 th = llt.solve(v);
+    const double a = th.norm();
+    if (!(a < 0.5)) return false;  // beyond where one Newton step is trustworthy (also NaN)
+    if (a > 0) *R = Eigen::AngleAxisd(a, th / a).toRotationMatrix() * *R;
+    // Quadratic convergence: the remaining error is O(a²) < 1e-14 rad.
+    if (a < 1e-7) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -91,6 +118,8 @@ void LatticeFitOptions::Validate(const std::string& prefix) const {
     InvalidArgument(prefix + ".data_weight", data_weight, "must be finite and > 0");
   if (max_iterations < 1) InvalidArgument(prefix + ".max_iterations", max_iterations, "must be >= 1");
   if (!(tolerance > 0) || !std::isfinite(tolerance)) InvalidArgument(prefix + ".tolerance", tolerance, "must be finite and > 0 [m]");
+  if (!(energy_tolerance >= 0) || !std::isfinite(energy_tolerance))
+    InvalidArgument(prefix + ".energy_tolerance", energy_tolerance, "must be finite and >= 0 (0 = off)");
   if (system == TrackingSystem::kPaper && (backend == SparseBackend::kEigenLdlt || backend == SparseBackend::kCholmod))
     InvalidArgument(prefix + ".backend", ToString(backend), "a Cholesky backend needs " + prefix + ".system = symmetric");
 }
@@ -132,6 +161,16 @@ LatticeFitter::LatticeFitter(const lattice::LatticeModel& model, const LatticeFi
       for (int c = 0; c < 4; ++c) tet_pos_[t][4 * a + c] = pos(model.Tets()(a, t), model.Tets()(c, t));
   gamma_.resize(nl);
   tet_matched_.resize(model.NumTets());
+  // Rest edges, pre-weighted: the rotation fit, the energy and the right-hand side use them.
+  const auto& w = model.NeighbourWeights();
+  const Points& su = model.RestNodes();
+  rest_edge_.resize(3, idx.size());
+  rest_sq_.assign(nl, 0.0);
+  for (int i = 0; i < nl; ++i)
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      rest_edge_.col(e) = 0.5 * w[e] * (su.col(i) - su.col(idx[e]));
+      rest_sq_[i] += 0.5 * w[e] * (su.col(i) - su.col(idx[e])).squaredNorm();
+    }
   // Connected components of the neighbour graph (BFS).
   component_.assign(nl, -1);
   std::vector<int> queue;
@@ -210,23 +249,45 @@ void LatticeFitter::Analyze() {
   analyzed_ = nf == 0 || solver_->Analyze(A_ff_);
 }
 
-void LatticeFitter::Rotations(const Points& s, lattice::Rotations* R) const {
+double LatticeFitter::Rotations(const Points& s, bool warm, lattice::Rotations* R) const {
   const lattice::LatticeModel& m = *model_;
   const int nl = m.NumNodes();
-  if (static_cast<int>(R->size()) != nl) R->assign(nl, Mat3::Identity());
+  if (static_cast<int>(R->size()) != nl) {
+    R->assign(nl, Mat3::Identity());
+    warm = false;
+  }
   const auto& off = m.NeighbourOffsets();
   const auto& idx = m.NeighbourIndices();
   const auto& w = m.NeighbourWeights();
-  const Points& su = m.RestNodes();
+  double E = 0.0;
   for (int i = 0; i < nl; ++i) {
+    // F_i = Σ_j w_ij e_ij e^uᵀ_ij (here with the w/2-weighted rest edges: same rotation).
     Mat3 F = Mat3::Zero();
+    double sq = 0.0;
     for (int e = off[i]; e < off[i + 1]; ++e) {
-      const int j = idx[e];
-      F.noalias() += w[e] * (s.col(i) - s.col(j)) * (su.col(i) - su.col(j)).transpose();
+      const Vec3 d = s.col(i) - s.col(idx[e]);
+      F.noalias() += d * rest_edge_.col(e).transpose();
+      sq += 0.5 * w[e] * d.squaredNorm();
     }
     if (!F.allFinite()) continue;
-    (*R)[i] = options_.fast_rotations ? PolarNewton(F) : PolarSvd(F);
+    Mat3& Ri = (*R)[i];
+    if (!options_.fast_rotations) Ri = PolarSvd(F);
+    else if (!(warm && RefineRotation(F, &Ri))) Ri = PolarNewton(F);
+    // Σ_j (w/2)‖e − R e^u‖² = Σ (w/2)‖e‖² + Σ (w/2)‖e^u‖² − tr(Rᵀ F_i), F_i with full w.
+    E += gamma_[i] * (sq + rest_sq_[i] - 2.0 * (Ri.cwiseProduct(F)).sum());
   }
+  return E;
+}
+
+double LatticeFitter::DataEnergy(const std::vector<int>& matched, const Points& targets, const Points& s) const {
+  double E = 0.0;
+  for (size_t a = 0; a < matched.size(); ++a) {
+    const lattice::PointBinding& b = model_->Bindings()[matched[a]];
+    Vec3 p = -targets.col(a);
+    for (int r = 0; r < 4; ++r) p += b.bary(r) * s.col(b.nodes(r));
+    E += p.squaredNorm();
+  }
+  return options_.data_weight * E;
 }
 
 LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Points& targets,
@@ -303,25 +364,21 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
 
   // Flip-flop: rotations of the current s, then the linear solve.
   s_new_ = *s;
-  Rotations(s_new_, R);
+  const bool warm = options_.warm_rotations && static_cast<int>(R->size()) == nl;
+  if (warm)  // one Newton–Schulz step keeps the carried-over rotations orthonormal
+    for (Mat3& Ri : *R) Ri = 0.5 * Ri * (3.0 * Mat3::Identity() - Ri.transpose() * Ri);
+  double E = Rotations(s_new_, warm, R) + DataEnergy(matched, targets, s_new_);
   res.status = FitStatus::kNotConverged;
-  const Points& su = m.RestNodes();
   for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
     for (int a = 0; a < nf; ++a) {
       const int i = free_[a];
-      Vec3 bi = Vec3::Zero();
-      if (sym) {
-        for (int e = off[i]; e < off[i + 1]; ++e) {
-          const int j = idx[e];
-          bi.noalias() += (0.5 * w[e]) * (gamma_[i] * (*R)[i] + gamma_[j] * (*R)[j]) * (su.col(i) - su.col(j));
-        }
-      } else {
-        for (int e = off[i]; e < off[i + 1]; ++e) {
-          const int j = idx[e];
-          bi.noalias() += (0.5 * w[e]) * ((*R)[i] + (*R)[j]) * (su.col(i) - su.col(j));
-        }
-        bi *= gamma_[i];
+      // b_i = Σ_j (w_ij/2)(γ_i R_i + γ_j R_j) e^u_ij (symmetric), γ_i Σ_j (w_ij/2)(R_i + R_j) e^u_ij (paper).
+      Vec3 own = Vec3::Zero(), nb = Vec3::Zero();
+      for (int e = off[i]; e < off[i + 1]; ++e) {
+        own += rest_edge_.col(e);
+        nb.noalias() += (sym ? gamma_[idx[e]] : 1.0) * ((*R)[idx[e]] * rest_edge_.col(e));
       }
+      const Vec3 bi = sym ? Vec3(gamma_[i] * ((*R)[i] * own) + nb) : Vec3(gamma_[i] * ((*R)[i] * own + nb));
       rhs_.row(a) = (bi + data_rhs_.col(i)).transpose() + rhs_known_.row(a);
     }
     if (!solver_->Solve(rhs_, &x_)) {
@@ -335,14 +392,21 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
       change2 = std::max(change2, (p - s_new_.col(free_[a])).squaredNorm());
       s_new_.col(free_[a]) = p;
     }
-    Rotations(s_new_, R);
+    const double E_prev = E;
+    E = Rotations(s_new_, options_.fast_rotations && options_.warm_rotations, R) + DataEnergy(matched, targets, s_new_);
     res.iterations = it + 1;
     res.last_change = std::sqrt(change2);
     if (res.last_change < options_.tolerance) {
       res.status = FitStatus::kConverged;
       break;
     }
+    if (options_.energy_tolerance > 0 && E_prev - E <= options_.energy_tolerance * E_prev) {
+      res.status = FitStatus::kConverged;
+      res.energy_stop = true;
+      break;
+    }
   }
+  res.energy = E;
   if (nf == 0) res.status = FitStatus::kConverged;
   *s = s_new_;
   res.iterate_ms = MsSince(t1);

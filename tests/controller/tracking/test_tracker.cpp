@@ -2,6 +2,7 @@
 // bend/twist accuracy, robustness and bad input.
 #include <catch2/catch.hpp>
 #include <cstdio>
+#include <cstdlib>
 
 #include "tracking_script.h"
 
@@ -295,6 +296,8 @@ TEST_CASE("Tracker: known gripper nodes are held at the gripper-given positions"
   // with, 10.3 mm without); on the Bullet rope and paper it hurts (ground-truth test), hence
   // the default (off). Both paths stay covered.
   to.icp_with_known_nodes = true;
+  if (const char* e = std::getenv("SB_TRK_ENERGY_TOL")) to.fit.energy_tolerance = std::atof(e);  // diagnostics
+  if (const char* e = std::getenv("SB_TRK_ICP_TOL")) to.icp.tolerance = std::atof(e);
   Tracker tr(m, to, sb::testing::ObjectPose(o, 0));
   const Points dense = sb::testing::DenseSurface("rope");
   const auto cam = sb::testing::DefaultCamera();

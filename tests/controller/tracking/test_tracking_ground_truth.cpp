@@ -55,6 +55,10 @@ GtFigures RunGroundTruth(const std::string& name, const GtCase& c, int frames) {
   to.gripper_exclusion_radius = 0.03;
   // Diagnostics: SB_GT_ICP_WITH_KNOWN=0/1 overrides the option, SB_GT_DEBUG prints errors near the grippers.
   if (const char* e = std::getenv("SB_GT_ICP_WITH_KNOWN")) to.icp_with_known_nodes = std::atoi(e) != 0;
+  // SB_TRK_ENERGY_TOL, SB_TRK_ICP_TOL, SB_TRK_ROUNDS: the tracking_script.h ablations.
+  if (const char* e = std::getenv("SB_TRK_ENERGY_TOL")) to.fit.energy_tolerance = std::atof(e);
+  if (const char* e = std::getenv("SB_TRK_ICP_TOL")) to.icp.tolerance = std::atof(e);
+  if (const char* e = std::getenv("SB_TRK_ROUNDS")) to.correspondence_rounds = std::atoi(e);
   tracking::Tracker clean(model, to), noisy(model, to);
   for (int g = 0; g < 2; ++g) {
     const Isometry3 X_WG = world.GripperPose(g);

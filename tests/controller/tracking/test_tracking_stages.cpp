@@ -377,3 +377,83 @@ TEST_CASE("Lattice fit options are validated with field names", "[tracking][fit]
   CHECK_THROWS_WITH(ParseSparseBackend("mumps"), Catch::Contains("fit.backend = mumps"));
   CHECK(ParseTrackingSystem("paper") == TrackingSystem::kPaper);
 }
+
+TEST_CASE("Lattice fit: warm-started rotations reach the cold (SVD) fixed point", "[tracking][fit]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    DYNAMIC_SECTION(f.name) {
+      const FitCase c = MakeFitCase(f);
+      auto run = [&](bool fast, bool warm, const lattice::Rotations& R0, Points* s, lattice::Rotations* R) {
+        LatticeFitOptions o;
+        o.fast_rotations = fast;
+        o.warm_rotations = warm;
+        o.tolerance = 1e-13;
+        o.max_iterations = 2000;
+        LatticeFitter fitter(c.m, o);
+        *s = c.m.RestNodes();
+        *R = R0;
+        return fitter.Fit(c.matched, c.targets, Points(3, 0), s, R);
+      };
+      Points s_svd, s_warm, s_far;
+      lattice::Rotations R_svd, R_warm, R_far;
+      const LatticeFitResult r_svd = run(false, false, {}, &s_svd, &R_svd);
+      const LatticeFitResult r_warm = run(true, true, {}, &s_warm, &R_warm);
+      // A start ~172° away from the answer: Newton's Hessian is indefinite there, so the
+      // fallback (cold polar) must take over, and the result must still be the same.
+      const Mat3 far = Eigen::AngleAxisd(3.0, Vec3(0.2, 1, 0.3).normalized()).toRotationMatrix();
+      const LatticeFitResult r_far = run(true, true, lattice::Rotations(c.m.NumNodes(), far), &s_far, &R_far);
+      INFO("iterations svd " << r_svd.iterations << " warm " << r_warm.iterations << " far " << r_far.iterations);
+      CHECK(r_svd.status == FitStatus::kConverged);
+      CHECK(r_warm.status == FitStatus::kConverged);
+      CHECK(r_far.status == FitStatus::kConverged);
+      CHECK((s_warm - s_svd).cwiseAbs().maxCoeff() < 1e-9);
+      CHECK((s_far - s_svd).cwiseAbs().maxCoeff() < 1e-9);
+      double dR = 0.0, orth = 0.0;
+      for (int i = 0; i < c.m.NumNodes(); ++i) {
+        dR = std::max({dR, (R_warm[i] - R_svd[i]).cwiseAbs().maxCoeff(), (R_far[i] - R_svd[i]).cwiseAbs().maxCoeff()});
+        orth = std::max(orth, (R_warm[i].transpose() * R_warm[i] - Mat3::Identity()).cwiseAbs().maxCoeff());
+      }
+      CHECK(dR < 1e-8);
+      CHECK(orth < 1e-12);
+      CHECK(r_warm.energy == Approx(r_svd.energy).epsilon(1e-9));
+      // Negative control: the deformation is not rigid, so the rotations really vary.
+      double spread = 0.0;
+      for (const Mat3& Ri : R_svd) spread = std::max(spread, (Ri - R_svd[0]).cwiseAbs().maxCoeff());
+      CHECK(spread > 0.05);
+    }
+  }
+}
+
+TEST_CASE("Lattice fit: the relative-energy stop ends early near the fixed point", "[tracking][fit]") {
+  const FitCase c = MakeFitCase(sb::testing::Sheet());
+  auto run = [&](double energy_tol, int max_it, Points* s) {
+    LatticeFitOptions o;
+    o.tolerance = 1e-13;
+    o.energy_tolerance = energy_tol;
+    o.max_iterations = max_it;
+    LatticeFitter fitter(c.m, o);
+    *s = c.m.RestNodes();
+    lattice::Rotations R;
+    return fitter.Fit(c.matched, c.targets, Points(3, 0), s, &R);
+  };
+  Points s_ref, s_e, s_off;
+  const LatticeFitResult ref = run(0.0, 3000, &s_ref);
+  const LatticeFitResult e = run(1e-4, 3000, &s_e);
+  const LatticeFitResult off = run(0.0, 50, &s_off);
+  INFO("iterations ref " << ref.iterations << " energy-stop " << e.iterations);
+  CHECK(ref.status == FitStatus::kConverged);
+  CHECK_FALSE(ref.energy_stop);
+  CHECK(e.status == FitStatus::kConverged);
+  CHECK(e.energy_stop);
+  CHECK(e.iterations < ref.iterations);
+  // The symmetric flip-flop is a descent method: the early stop's energy is above the fixed
+  // point's, by little.
+  CHECK(e.energy >= ref.energy * (1 - 1e-12));
+  CHECK(e.energy < ref.energy * 1.01);
+  CHECK((s_e - s_ref).colwise().norm().maxCoeff() < 1e-3);
+  // Negative control: with the energy test off and a cap, the same fit is not converged.
+  CHECK(off.status == FitStatus::kNotConverged);
+  CHECK_FALSE(off.energy_stop);
+  LatticeFitOptions bad;
+  bad.energy_tolerance = -1;
+  CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("fit.energy_tolerance = -1"));
+}

@@ -2,7 +2,7 @@
 // (8×4×4), and sparse-backend timings at 15×3×3, 8×8×3, 8×4×4 and 16×16×6.
 // Single thread, std::chrono medians. Clouds are rendered beforehand (synthetic camera,
 // D435-level noise, a ping-pong bend/twist sequence) so only the tracker is timed.
-//   tracking_bench [--frames N] [--reps R] [--smoke]
+//   tracking_bench [--frames N] [--reps R] [--smoke] [--no-backends]
 #include <time.h>
 
 #include <algorithm>
@@ -35,7 +35,7 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void BenchTracking(const sb::testing::ObjectFixture& f, int frames, int seq) {
+void BenchTracking(const sb::testing::ObjectFixture& f, int frames, int seq, const TrackerOptions& base) {
   const lattice::LatticeModel model = lattice::LatticeModel::Build(f.p_u, sb::testing::DefaultOptions(f));
   sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
   const Points dense = sb::testing::DenseSurface(f.name);
@@ -51,7 +51,7 @@ void BenchTracking(const sb::testing::ObjectFixture& f, int frames, int seq) {
     clouds.push_back(cam.Render({&dW}, noise, 100 + k));
   }
   for (int variant = 0; variant < 2; ++variant) {
-    TrackerOptions to;
+    TrackerOptions to = base;
     to.fit.system = variant == 0 ? TrackingSystem::kSymmetric : TrackingSystem::kPaper;
     Tracker tr(model, to, sb::testing::ObjectPose(o, 0));
     const CameraView view{cam.K(), cam.X_WC()};
@@ -134,19 +134,30 @@ void BenchBackends(const std::array<int, 3>& nodes, int reps) {
 
 int main(int argc, char** argv) {
   int frames = 300, reps = 200, seq = 30;
-  bool smoke = false;
+  bool smoke = false, backends = true;
+  TrackerOptions base;  // the defaults, with the ablation flags below applied
   for (int a = 1; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--frames") && a + 1 < argc) frames = std::atoi(argv[++a]);
     else if (!std::strcmp(argv[a], "--reps") && a + 1 < argc) reps = std::atoi(argv[++a]);
     else if (!std::strcmp(argv[a], "--smoke")) smoke = true;
+    else if (!std::strcmp(argv[a], "--no-backends")) backends = false;
+    else if (!std::strcmp(argv[a], "--cold-rotations")) base.fit.warm_rotations = false;
+    else if (!std::strcmp(argv[a], "--energy-tol") && a + 1 < argc) base.fit.energy_tolerance = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--ff-tol") && a + 1 < argc) base.fit.tolerance = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--ff-max") && a + 1 < argc) base.fit.max_iterations = std::atoi(argv[++a]);
+    else if (!std::strcmp(argv[a], "--icp-max") && a + 1 < argc) base.icp.max_iterations = std::atoi(argv[++a]);
+    else if (!std::strcmp(argv[a], "--icp-tol") && a + 1 < argc) base.icp.tolerance = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--rounds") && a + 1 < argc) base.correspondence_rounds = std::atoi(argv[++a]);
     else {
-      std::fprintf(stderr, "usage: tracking_bench [--frames N] [--reps R] [--smoke]\n");
+      std::fprintf(stderr, "usage: tracking_bench [--frames N] [--reps R] [--smoke] [--no-backends] [--cold-rotations] [--energy-tol X]"
+                   " [--ff-tol M] [--ff-max N] [--icp-max N] [--icp-tol M] [--rounds N]\n");
       return 2;
     }
   }
   if (smoke) frames = 5, reps = 3, seq = 3;
   std::printf("tracking per frame, medians over %d frames (single thread):\n", frames);
-  for (const auto& f : sb::testing::AllObjects()) BenchTracking(f, frames, seq);
+  for (const auto& f : sb::testing::AllObjects()) BenchTracking(f, frames, seq, base);
+  if (!backends) return 0;
   std::printf("sparse backends, medians over %d reps:\n", reps);
   const std::vector<std::array<int, 3>> sizes =
       smoke ? std::vector<std::array<int, 3>>{{4, 3, 3}} : std::vector<std::array<int, 3>>{{15, 3, 3}, {8, 8, 3}, {8, 4, 4}, {16, 16, 6}};

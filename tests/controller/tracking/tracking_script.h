@@ -3,6 +3,7 @@
 /// bend/twist while it moves rigidly, rendered by the synthetic camera, and tracked; the
 /// error is p^c against the true positions of the same rest points.
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
@@ -74,7 +75,12 @@ inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
   const lattice::LatticeModel model = lattice::LatticeModel::Build(f.p_u, DefaultOptions(f));
   const Points dense = DenseSurface(f.name);
   const SyntheticCamera cam = DefaultCamera();
-  tracking::Tracker tracker(model, o.tracker, o.start_error * ObjectPose(o, 0));
+  tracking::TrackerOptions to = o.tracker;
+  // Diagnostics (ablations without a rebuild): SB_TRK_ENERGY_TOL, SB_TRK_ICP_TOL, SB_TRK_ROUNDS.
+  if (const char* e = std::getenv("SB_TRK_ENERGY_TOL")) to.fit.energy_tolerance = std::atof(e);
+  if (const char* e = std::getenv("SB_TRK_ICP_TOL")) to.icp.tolerance = std::atof(e);
+  if (const char* e = std::getenv("SB_TRK_ROUNDS")) to.correspondence_rounds = std::atoi(e);
+  tracking::Tracker tracker(model, to, o.start_error * ObjectPose(o, 0));
   tracking::CameraView view{cam.K(), cam.X_WC()};
   ScriptResult res;
   const int frames = o.ramp_frames + o.hold_frames;

@@ -50,9 +50,22 @@ struct LatticeFitOptions {
   double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
   int max_iterations = 10;     ///< flip-flop cap (paper: converges in 5–8)
   double tolerance = 1e-5;     ///< converged when max_i ‖Δs_i‖ < tolerance [m]
+  /// Also converged when an iteration lowers the fit energy E (the symmetric system's
+  /// objective, see above; also evaluated for kPaper) by less than this fraction of E [-].
+  /// 0 disables the test (only `tolerance` then stops the flip-flop). Off by default:
+  /// measured (tracking_bench, noisy ping-pong) 1e-3 cuts the flip-flop from 10 (capped) to
+  /// 3–4 iterations per frame (deformation ~0.85 -> ~0.35 ms), but it let slow tangential
+  /// modes lag in the scripted tests (free sheet 8.6 mm, rope with known nodes 5.3 vs 3.2 mm).
+  double energy_tolerance = 0.0;
   /// Rotations by Higham's scaled Newton polar iteration (SVD fallback when det F <= 0)
   /// instead of a 3×3 SVD per node: the same rotation, a fraction of the cost.
   bool fast_rotations = true;
+  /// With fast_rotations: refine each R_i by Newton steps on SO(3) started from the R_i
+  /// passed to Fit (the previous frame's, moved by ICP) and then from the previous
+  /// flip-flop iteration's; 1–2 steps instead of a cold polar decomposition. Falls back to
+  /// the cold polar when the start is too far (Newton's Hessian not definite). Converges to
+  /// the same maximiser of tr(Rᵀ F_i) to ~1e-12.
+  bool warm_rotations = true;
   void Validate(const std::string& prefix = "fit") const;
 };
 
@@ -63,6 +76,8 @@ struct LatticeFitResult {
   FitStatus status = FitStatus::kConverged;
   int iterations = 0;
   double last_change = 0.0;  ///< max node displacement in the last iteration [m]
+  double energy = 0.0;       ///< fit energy E at the returned s and R [m²]
+  bool energy_stop = false;  ///< converged by energy_tolerance (not by tolerance)
   double factor_ms = 0.0;    ///< assembly + numeric factorisation [ms]
   double iterate_ms = 0.0;   ///< all flip-flop iterations [ms]
 };
@@ -87,14 +102,17 @@ class LatticeFitter {
   /// the order of KnownNodes(). s: in = the initial guess, out = the fitted lattice (left
   /// unchanged on kSolveFailed, which is also returned when a lattice component holds neither
   /// a matched point nor a known node: its position would be undetermined).
-  /// R: out = the optimal rotations at the returned s (resized to nl).
+  /// R: in = a warm start for the rotations when warm_rotations (ignored unless of size nl),
+  /// out = the optimal rotations at the returned s (resized to nl).
   LatticeFitResult Fit(const std::vector<int>& matched, const Points& targets, const Points& known_positions,
                        Points* s, lattice::Rotations* R);
 
   const LatticeFitOptions& Options() const { return options_; }
 
  private:
-  void Rotations(const Points& s, lattice::Rotations* R) const;
+  /// R_i at s (warm: refined from the R_i given); returns the ARAP part of E at (s, R).
+  double Rotations(const Points& s, bool warm, lattice::Rotations* R) const;
+  double DataEnergy(const std::vector<int>& matched, const Points& targets, const Points& s) const;
   void Analyze();
 
   const lattice::LatticeModel* model_;
@@ -113,6 +131,8 @@ class LatticeFitter {
   std::vector<double> gamma_;
   std::vector<char> tet_matched_, anchored_;
   Points data_rhs_, b_, s_new_;
+  Points rest_edge_;            // per CSR edge e = (i, j): (w_ij / 2) (s^u_i − s^u_j)
+  std::vector<double> rest_sq_;  // per node: Σ_j (w_ij / 2) ‖s^u_i − s^u_j‖²
   Eigen::MatrixXd rhs_, x_, rhs_known_;
 };
 

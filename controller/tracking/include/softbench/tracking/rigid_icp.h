@@ -19,7 +19,10 @@ struct IcpOptions {
   IcpMetric metric = IcpMetric::kPointToPlane;
   int max_iterations = 20;
   double max_distance = 0.03;      ///< reject pairs farther apart [m]
-  double tolerance = 1e-5;         ///< stop when the step moves every point < tolerance [m]
+  /// Stop when the step moves every point < tolerance [m]. Measured (tracking_bench): ~12
+  /// iterations per frame on the noisy rope/sheet at 1e-5, 6–8 at 1e-4 (ICP ~1.2 -> ~0.56 ms),
+  /// but 1e-4 slowed the free objects' and the start offset's recovery in the scripted tests.
+  double tolerance = 1e-5;
   /// Use at most this many source points (an even stride over them); 0 = all. The rigid
   /// pre-alignment needs far fewer points than the deformation step.
   int max_points = 300;
