@@ -94,6 +94,8 @@ def plot_parameter(d, sweep, key, rows):
             ax.set_xticklabels([str(v) for v in values], rotation=30, ha="right")
         if m == "success":
             ax.set_ylim(-0.05, 1.05)
+        else:
+            ax.set_ylim(bottom=0)  # small differences should look small
         ax.set(xlabel=key, ylabel=ylabel)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
