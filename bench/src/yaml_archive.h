@@ -97,8 +97,14 @@ class Reader {
 
   /// After Describe: every key present must be a known one.
   void RejectUnknown() const {
+    std::vector<std::string> seen;  // yaml-cpp keeps duplicate keys and lookups see the first only
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const std::string k = it->first.as<std::string>();
+      for (const auto& s : seen)
+        if (s == k)
+          throw std::invalid_argument(fmt::format("{}:{}:{}: duplicate key '{}'", file_, it->first.Mark().line + 1,
+                                                  it->first.Mark().column + 1, Join(k)));
+      seen.push_back(k);
       bool ok = false;
       for (const auto& kk : known_) ok = ok || kk == k;
       if (ok) continue;

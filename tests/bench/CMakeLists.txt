@@ -48,3 +48,11 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/jacobians_smoke.cmake)
   set_tests_properties(bench_jacobians_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 endif()
+
+# Reliability (issue 8): the bad-input table (every input class, every numeric family) and
+# runtime faults recorded as statuses (short real episodes; the servo fed a broken Jacobian).
+softbench_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS softbench::bench)
+target_compile_definitions(test_bad_input PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
+  softbench_add_test(test_runtime_faults SOURCES test_runtime_faults.cpp LIBS softbench::bench)
+endif()
