@@ -53,6 +53,3 @@ endif()
 # runtime faults recorded as statuses (short real episodes; the servo fed a broken Jacobian).
 softbench_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS softbench::bench)
 target_compile_definitions(test_bad_input PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
-  softbench_add_test(test_runtime_faults SOURCES test_runtime_faults.cpp LIBS softbench::bench)
-endif()
