@@ -29,7 +29,21 @@ std::string JacobianResult::Report() const {
   return buf;
 }
 
-void ExactJacobianOptions::Validate(const std::string&) const {}
+const char* ToString(ExactSolver s) { return s == ExactSolver::kDirect ? "direct" : "refine"; }
+
+ExactSolver ExactSolverFromString(const std::string& s, const std::string& field) {
+  if (s == "direct") return ExactSolver::kDirect;
+  if (s == "refine") return ExactSolver::kRefine;
+  InvalidArgument(field, s, "must be one of direct, refine");
+}
+
+void ExactJacobianOptions::Validate(const std::string& prefix) const {
+  if (solver != ExactSolver::kDirect && solver != ExactSolver::kRefine)
+    InvalidArgument(prefix + ".solver", static_cast<int>(solver), "must be direct or refine");
+  if (!(tolerance > 0.0 && tolerance <= 1e-3))
+    InvalidArgument(prefix + ".tolerance", tolerance, "must be in (0, 1e-3]");
+  if (max_refinements < 1) InvalidArgument(prefix + ".max_refinements", max_refinements, "must be >= 1");
+}
 
 void NumericJacobianOptions::Validate(const std::string& prefix) const {
   if (!(step > 0.0) || !std::isfinite(step)) InvalidArgument(prefix + ".step", step, "must be finite and > 0");

@@ -1,11 +1,15 @@
 // "exact" Jacobian: J_rg = −H_rr⁻¹ H_rg on the fixed two-ring pattern of ArapHessian,
 // r = servoed ∪ free (servoed first, so J_sg is the top 3 n_s rows); and "laplacian".
 // The symbolic analysis of H_rr is done once per instance (the pattern depends only on the
-// model and the partition); each Compute() only refactors numerically.
+// model and the partition); each Compute() refactors numerically (ExactSolver::kDirect) or, by
+// default (kRefine), reuses an earlier call's factors with iterative refinement against the
+// current H_rr and refactors only when that does not converge quickly.
 // H_rr is ordered by AMD on its node graph (NodeAmdOrdering).
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <tuple>
 
 #include "softbench/common/check.h"
@@ -17,14 +21,15 @@ namespace sb::servo {
 
 namespace {
 
+using SolveStats = ExactSolveStats;
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // X = H_rr⁻¹ B with the LDLᵀ factors of `ldlt`, all right-hand sides at once. Eigen's
 // SimplicialLDLT::solve walks the sparse factor once per RHS column; here each factor entry
 // updates a contiguous row of all k RHS (row-major), which is several times faster for the
 // 12–96 RHS of a Jacobian.
-template <typename Ldlt>
-Eigen::MatrixXd SolveMany(const Ldlt& ldlt, const Eigen::MatrixXd& B) {
+template <typename Ldlt, typename Rhs>
+RowMajorMatrix SolveMany(const Ldlt& ldlt, const Rhs& B) {
   RowMajorMatrix Y = ldlt.permutationP() * B;
   const Eigen::SparseMatrix<double>& L = ldlt.matrixL().nestedExpression();
   const int n = static_cast<int>(L.cols());
@@ -43,7 +48,22 @@ Eigen::MatrixXd SolveMany(const Ldlt& ldlt, const Eigen::MatrixXd& B) {
     for (int p = outer[j]; p < outer[j + 1]; ++p)
       if (inner[p] > j) yj.noalias() -= val[p] * Y.row(inner[p]);
   }
-  return ldlt.permutationPinv() * Eigen::MatrixXd(Y);
+  return ldlt.permutationPinv() * Y;
+}
+
+// Y = A X for a symmetric A stored with both triangles (CSC column j = row j): each output
+// row gathers contiguous rows of the row-major X.
+RowMajorMatrix SymProduct(const Eigen::SparseMatrix<double>& A, const RowMajorMatrix& X) {
+  RowMajorMatrix Y(X.rows(), X.cols());
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  for (int j = 0; j < A.cols(); ++j) {
+    auto yj = Y.row(j);
+    yj.setZero();
+    for (int p = outer[j]; p < outer[j + 1]; ++p) yj.noalias() += val[p] * X.row(inner[p]);
+  }
+  return Y;
 }
 
 // Fill-reducing ordering for H_rr: AMD on the node graph (one vertex per 3×3 block), each node's
@@ -119,6 +139,7 @@ class HessianJacobian final : public JacobianProvider {
   }
 
   std::string Name() const override { return "exact"; }
+  const SolveStats& Stats() const { return stats_; }
 
   JacobianResult Compute(const JacobianInput& in) override {
     const auto t0 = std::chrono::steady_clock::now();
@@ -129,21 +150,23 @@ class HessianJacobian final : public JacobianProvider {
     if (!s.allFinite()) {
       res.status = JacobianStatus::kNonFinite;
     } else {
-      const bool ok = hess_.Assemble(s, R_) && Factor();
-      if (!ok) {
+      if (!hess_.Assemble(s, R_)) {
         res.status = JacobianStatus::kSingular;
       } else {
+        FillHrr();
         const Eigen::MatrixXd G = GraspMatrix(p_, s, origins);
         Eigen::MatrixXd H_rg = Eigen::MatrixXd::Zero(3 * nr_, 3 * ng_);
         const double* v = hess_.H().valuePtr();
         for (const auto& [r, c, src] : rg_) H_rg(r, c) = v[src];
-        if (opt_.compute_jsg) {
-          const Eigen::MatrixXd X = SolveMany(ldlt_, H_rg);
-          res.J_sg = -X.topRows(3 * ns);
-          res.J_sp = res.J_sg * G;
-        } else {
-          const Eigen::MatrixXd X = SolveMany(ldlt_, H_rg * G);
-          res.J_sp = -X.topRows(3 * ns);
+        const RowMajorMatrix B = opt_.compute_jsg ? RowMajorMatrix(H_rg) : RowMajorMatrix(H_rg * G);
+        res.status = Solve(B);
+        if (res.status == JacobianStatus::kOk) {
+          if (opt_.compute_jsg) {
+            res.J_sg = -X_.topRows(3 * ns);
+            res.J_sp = res.J_sg * G;
+          } else {
+            res.J_sp = -X_.topRows(3 * ns);
+          }
         }
       }
     }
@@ -156,10 +179,63 @@ class HessianJacobian final : public JacobianProvider {
   }
 
  private:
-  bool Factor() {
+  void FillHrr() {
     const double* v = hess_.H().valuePtr();
     double* dst = H_rr_.valuePtr();
     for (size_t k = 0; k < rr_src_.size(); ++k) dst[k] = v[rr_src_[k]];
+  }
+
+  // X_ = H_rr⁻¹ B (see ExactSolver). kOk, or kSingular when the factorisation fails.
+  JacobianStatus Solve(const RowMajorMatrix& B) {
+    stats_ = SolveStats{};
+    const bool warm = opt_.solver == ExactSolver::kRefine && factored_ && X_.rows() == B.rows() &&
+                      X_.cols() == B.cols();
+    if (warm && skip_ > 0) {
+      --skip_;
+    } else if (warm) {
+      if (Refine(B, opt_.max_refinements)) {
+        backoff_ = 0;
+        return JacobianStatus::kOk;
+      }
+      // Stale factors too far off: refactor now, and skip the (wasted) attempt for the next
+      // 1, 2, 4, … 16 calls while it keeps failing.
+      backoff_ = std::min(16, std::max(1, 2 * backoff_));
+      skip_ = backoff_;
+    }
+    factored_ = false;
+    if (!Factor()) return JacobianStatus::kSingular;
+    factored_ = true;
+    stats_.refactored = true;
+    X_ = SolveMany(ldlt_, B);
+    return JacobianStatus::kOk;
+  }
+
+  // Up to `steps` steps X_ ← X_ + M⁻¹(B − H_rr X_) with the stale factors M, from the previous
+  // solution. Converged when a correction is ≤ tolerance·‖X_‖ (the error left is then about
+  // ρ·tolerance). Gives up as soon as the observed contraction ρ = ‖ΔX_k‖/‖ΔX_{k−1}‖ says the
+  // remaining steps cannot reach the tolerance.
+  bool Refine(const RowMajorMatrix& B, int steps) {
+    double prev = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < steps; ++k) {
+      const RowMajorMatrix dX = SolveMany(ldlt_, B - SymProduct(H_rr_, X_));
+      X_ += dX;
+      ++stats_.refinements;
+      const double d = dX.norm(), x = X_.norm();
+      stats_.last_correction = x > 0.0 ? d / x : d;
+      if (!std::isfinite(d) || !std::isfinite(x)) return false;
+      if (d <= opt_.tolerance * x) return true;
+      if (k > 0) {
+        const double rho = d / prev;
+        if (!(rho < 1.0)) return false;
+        const double needed = std::log(opt_.tolerance * x / d) / std::log(rho);
+        if (k + 1 + needed > steps) return false;
+      }
+      prev = d;
+    }
+    return false;
+  }
+
+  bool Factor() {
     ldlt_.factorize(H_rr_);
     if (ldlt_.info() != Eigen::Success) return false;
     const auto& D = ldlt_.vectorD();
@@ -177,6 +253,10 @@ class HessianJacobian final : public JacobianProvider {
   std::vector<int> rr_src_;
   std::vector<std::tuple<int, int, int>> rg_;  // (row in r, col in g, src)
   HrrLdlt ldlt_;
+  bool factored_ = false;  // ldlt_ holds valid factors of some earlier H_rr
+  int backoff_ = 0, skip_ = 0;  // kRefine: calls to refactor without trying the stale factors
+  RowMajorMatrix X_;       // last solution H_rr⁻¹ B (warm start for kRefine)
+  SolveStats stats_;
   lattice::Rotations R_;
 };
 
@@ -243,6 +323,13 @@ std::unique_ptr<JacobianProvider> MakeExactJacobian(const lattice::LatticeModel&
                                                     const ExactJacobianOptions& o) {
   o.Validate();
   return std::make_unique<HessianJacobian>(model, p, o);
+}
+
+bool GetExactSolveStats(const JacobianProvider& J, ExactSolveStats* out) {
+  const auto* h = dynamic_cast<const HessianJacobian*>(&J);
+  if (h == nullptr) return false;
+  if (out != nullptr) *out = h->Stats();
+  return true;
 }
 
 std::unique_ptr<JacobianProvider> MakeLaplacianJacobian(const lattice::LatticeModel& model, const NodePartition& p) {

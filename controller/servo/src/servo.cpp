@@ -20,6 +20,7 @@ const char* ToString(ServoStatus s) {
 
 void ServoOptions::Validate(const std::string& prefix) const {
   control.Validate(prefix + ".control");
+  jacobian_options.exact.Validate(prefix + ".jacobian.exact");
   jacobian_options.numeric.Validate(prefix + ".jacobian.numeric");
   jacobian_options.diminishing_rigidity.Validate(prefix + ".jacobian.diminishing_rigidity");
   if (!(converged_rmse >= 0.0) || !std::isfinite(converged_rmse))

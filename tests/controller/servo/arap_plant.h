@@ -1,6 +1,8 @@
 #pragma once
 // The ARAP "plant" for closed-loop tests: the object IS the ARAP model (quasi-static, no noise).
 // Grippers rigidly carry their gripped nodes; every step re-solves the equilibrium.
+#include <memory>
+
 #include "servo_fixtures.h"
 
 namespace sb::servo::testing {

@@ -9,7 +9,8 @@
 ///   "exact"                implicit-function Jacobian with the exact derivative of the polar
 ///                          rotations (arap_hessian.h); symmetric H; sparse LDLT of H_rr,
 ///                          r = servoed ∪ free, ordered by AMD on the node graph, symbolic analysis
-///                          reused between calls.
+///                          reused between calls; by default the factors are reused across calls
+///                          with iterative refinement (ExactSolver).
 ///   "numeric"              central differences through the nonlinear ArapSolver (ARAP-SS).
 ///   "laplacian"            rotations frozen: H = L ⊗ I.
 ///   "diminishing-rigidity" Berenson et al. 2013 heuristic (J_sp is the primary output there).
@@ -28,6 +29,7 @@
 namespace sb::servo {
 
 /// kNotConverged: "numeric" only — an ARAP solve hit its iteration cap (matrix still filled).
+/// ("exact" kRefine never returns an unconverged solve: it refactors instead.)
 enum class JacobianStatus { kOk, kSingular, kNonFinite, kNotConverged };
 const char* ToString(JacobianStatus s);
 
@@ -61,10 +63,34 @@ class JacobianProvider {
   virtual JacobianResult Compute(const JacobianInput& in) = 0;
 };
 
+/// How "exact" solves H_rr X = H_rg (·G).
+///   kDirect  refactor H_rr numerically on every call (symbolic analysis reused). Default:
+///            on servo_bench's 30 Hz closed-loop trajectories it is the faster of the two.
+///   kRefine  keep the LDLᵀ factors of an earlier call's H_rr and iterate
+///            X ← X + M⁻¹(B − H_rr X) with the current H_rr, warm-started from the previous
+///            call's solution; converged when the correction is ≤ `tolerance` relative to X.
+///            When the observed contraction says `max_refinements` steps cannot get there, H_rr
+///            is refactored at the current shape and solved directly (and the stale attempt is
+///            skipped for the next 1, 2, 4 … 16 calls while it keeps failing), so the result is
+///            the exact Jacobian either way. Pays off only when H_rr changes very little
+///            between calls: one step costs ≈ 1/3 of a factorisation on the 8×8×3 sheet.
+enum class ExactSolver { kDirect, kRefine };
+const char* ToString(ExactSolver s);
+/// "direct" | "refine"; throws std::invalid_argument naming `field` otherwise.
+ExactSolver ExactSolverFromString(const std::string& s, const std::string& field = "jacobian.exact.solver");
+
 struct ExactJacobianOptions {
   /// Also form J_sg (3 n_g right-hand sides). false: solve only the 6 m right-hand sides
   /// H_rg·G for J_sp (J_sg left empty) — the fast path for the control loop.
   bool compute_jsg = true;
+  ExactSolver solver = ExactSolver::kDirect;
+  /// kRefine: stop when ‖ΔX‖_F ≤ tolerance·‖X‖_F (the remaining error is then ≈ ρ·tolerance,
+  /// ρ < 1 the contraction of the stale factorisation). In (0, 1e-3].
+  double tolerance = 1e-10;
+  /// kRefine: refinement steps allowed before refactoring at the current shape (>= 1). Each
+  /// step costs one H_rr product and one triangular solve pair, so more than ~2 cannot beat a
+  /// refactorisation.
+  int max_refinements = 2;
   void Validate(const std::string& prefix = "jacobian.exact") const;
 };
 
@@ -97,6 +123,14 @@ struct JacobianOptions {
 std::unique_ptr<JacobianProvider> MakePaperJacobian(const lattice::LatticeModel& model, const NodePartition& p);
 std::unique_ptr<JacobianProvider> MakeExactJacobian(const lattice::LatticeModel& model, const NodePartition& p,
                                                     const ExactJacobianOptions& o = {});
+/// Diagnostics of the last Compute() of an "exact" provider (for benchmarks and tests).
+struct ExactSolveStats {
+  int refinements = 0;           ///< refinement steps with stale factors (kRefine).
+  bool refactored = false;       ///< H_rr was factored in this call (always, for kDirect).
+  double last_correction = 0.0;  ///< ‖ΔX‖_F/‖X‖_F of the last refinement step.
+};
+/// Fills *out for a provider made by MakeExactJacobian; returns false for any other provider.
+bool GetExactSolveStats(const JacobianProvider& J, ExactSolveStats* out);
 std::unique_ptr<JacobianProvider> MakeNumericJacobian(const lattice::LatticeModel& model, const NodePartition& p,
                                                       const NumericJacobianOptions& o = {});
 std::unique_ptr<JacobianProvider> MakeLaplacianJacobian(const lattice::LatticeModel& model, const NodePartition& p);

@@ -69,6 +69,8 @@ class ShapeServo {
   const NodePartition& Partition() const { return p_; }
   const ServoOptions& Options() const { return opt_; }
   JacobianProvider& Jacobian() { return *jac_; }
+  /// The Jacobian the last Step() used (empty before the first step).
+  const JacobianResult& LastJacobian() const { return last_J_; }
 
  private:
   const lattice::LatticeModel* model_;
