@@ -430,6 +430,8 @@ class Runner {
     if (model_) fig_.lattice_edges = GraphEdges(model_->NeighbourOffsets(), model_->NeighbourIndices());
     fig_.eye_W = V(s_.camera.eye), fig_.target_W = V(s_.camera.target), fig_.up_W = V(s_.camera.up);
     fig_.table = s_.table.enabled;
+    // Objects on a table deform in its plane (T1.x): keep the camera's view; others from 30°.
+    fig_.elevation_deg = s_.table.enabled ? 0.0 : 30.0;
     fig_.table_height = s_.table.height;
     std::vector<std::string> files;
     const std::string warn = WriteShapeFigures(dir_, fig_, &files);

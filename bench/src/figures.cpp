@@ -42,10 +42,22 @@ Isometry3 FitCamera(const ShapeFigureInputs& in, double hfov_deg, double aspect)
   Vec3 dir = in.target_W - in.eye_W;
   if (dir.norm() < 1e-9) dir = -Vec3::UnitZ();
   dir.normalize();
+  Vec3 up = in.up_W;
+  if (in.elevation_deg > 0) {
+    // Same azimuth as the scenario camera (or, looking straight down, as its image "up"), lowered
+    // to the given elevation with world z up, so bending out of the plane is visible.
+    Vec3 h(dir.x(), dir.y(), 0);
+    if (h.norm() < 0.2) h = Vec3(in.up_W.x(), in.up_W.y(), 0);
+    if (h.norm() < 1e-9) h = Vec3::UnitY();
+    h.normalize();
+    const double el = in.elevation_deg * M_PI / 180;
+    dir = std::cos(el) * h - std::sin(el) * Vec3::UnitZ();
+    up = Vec3::UnitZ();
+  }
   const double half = 0.5 * hfov_deg * M_PI / 180;
   const double half_min = std::atan(std::tan(half) / std::max(aspect, 1.0));  // vertical half-angle
   const double dist = radius / std::sin(half_min) * 1.05;
-  return LookAt(centre - dir * dist, centre, in.up_W);
+  return LookAt(centre - dir * dist, centre, up);
 }
 
 }  // namespace

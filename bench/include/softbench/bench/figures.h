@@ -31,6 +31,9 @@ struct ShapeFigureInputs {
   /// The figure camera looks along (target − eye) but is placed so that every snapshot's
   /// surface fits the image (a fixed camera often crops or shows the shape tiny).
   Vec3 eye_W = Vec3(0, -0.5, 1.0), target_W = Vec3::Zero(), up_W = Vec3::UnitY();
+  /// > 0: look from this elevation above the horizontal [deg] (world z up) at the scenario
+  /// camera's azimuth instead of along its axis — a top-down camera hides out-of-plane bending.
+  double elevation_deg = 0;
   bool table = false;          ///< draw the table plane
   double table_height = 0.0;   ///< [m]
   int width = 800, height = 600;
