@@ -54,9 +54,9 @@ TEST_CASE("mismatch sweep: sim Jacobian scales 0.1..10 plus the ARAP variants", 
   // work); without it, check the file's structure only and say so.
   bool schema_has_scale = true;
   try {
-    ParseScenario("servo: {sim_stiffness_scale: 1}", "probe");
-  } catch (const std::invalid_argument&) {
-    schema_has_scale = false;
+    LoadScenario(std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T2.1.yaml", {{"servo.sim_stiffness_scale", "1"}});
+  } catch (const std::invalid_argument& e) {
+    schema_has_scale = std::string(e.what()).find("unknown key") == std::string::npos;
   }
   if (!schema_has_scale) WARN("scenario schema lacks servo.sim_stiffness_scale: mismatch.yaml checked without scenarios");
   const std::string path = ResolveSweepPath("mismatch");
