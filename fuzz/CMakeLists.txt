@@ -14,7 +14,7 @@ add_library(softbench_bench_parsers STATIC
 option(SOFTBENCH_FUZZ_SWEEP "Also build fuzz_sweep (bench/src/sweep.cpp)" ON)
 set(SB_OPTIONAL process_pool.cpp)
 if(SOFTBENCH_FUZZ_SWEEP)
-  list(APPEND SB_OPTIONAL sweep.cpp)
+  list(APPEND SB_OPTIONAL sweep.cpp sweep_table.cpp)
 endif()
 foreach(src ${SB_OPTIONAL})
   if(EXISTS ${SB_BENCH}/${src})

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (fuzz/) with clang in build-fuzz/ and runs each for a bounded time.
-# Usage: scripts/fuzz.sh [seconds per target, default 60] [target ...]   (targets: fuzz_scenario fuzz_suite)
+# Usage: scripts/fuzz.sh [seconds per target, default 60] [target ...]
+#        (targets: fuzz_scenario fuzz_suite fuzz_sweep; default all three)
 # Needs clang-14 + libclang-rt-14-dev (Debian; not in scripts/install-deps.sh: on demand, see README).
 # Seeds: the shipped assets/scenarios and assets/suites plus fuzz/seeds/; new inputs go to
 # build-fuzz/corpus/<target>/ (kept between runs), crashes to build-fuzz/artifacts/<target>/.
@@ -10,7 +11,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-60}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(fuzz_scenario fuzz_suite)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(fuzz_scenario fuzz_suite fuzz_sweep)
 CXX=${CXX_FUZZ:-clang++}
 CC=${CC_FUZZ:-clang}
 B=build-fuzz
@@ -27,6 +28,7 @@ for t in "${TARGETS[@]}"; do
   case $t in
     fuzz_scenario) seeds=(assets/scenarios fuzz/seeds/scenario) ;;
     fuzz_suite) seeds=(assets/suites fuzz/seeds/suite) ;;
+    fuzz_sweep) seeds=(assets/sweeps) ;;
     *) echo "fuzz.sh: unknown target $t" >&2; exit 2 ;;
   esac
   mkdir -p $B/corpus/$t $B/artifacts/$t
