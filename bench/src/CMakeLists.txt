@@ -37,6 +37,11 @@ add_library(softbench::bench ALIAS softbench_bench)
 target_include_directories(softbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 target_link_libraries(softbench_bench PUBLIC ${SOFTBENCH_BENCH_LIBS})
 softbench_target_defaults(softbench_bench)
+# `softbench perf` (issue 7); its stage kernels are bench/micro's softbench_perf_stages.
+if(SOFTBENCH_HAVE_EPISODES)
+  target_sources(softbench_bench PRIVATE perf_cmd.cpp)
+  target_link_libraries(softbench_bench PUBLIC softbench_perf_stages)
+endif()
 
 # Provenance baked at configure time (the runtime `git` call takes precedence when it works).
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse HEAD

@@ -6,6 +6,7 @@
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/commands.h"
 #include "softbench/bench/demo_sag.h"
+#include "softbench/bench/perf.h"
 #include "softbench/bench/jacobians.h"
 #include "softbench/bench/suite.h"
 #include "softbench/bench/sweep.h"
@@ -77,6 +78,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 20));
   sag_cmd->add_flag("--quick", sag.quick, "Two objects, three values (smoke test)");
 
+  sb::bench::PerfOptions perf;
+  auto* perf_cmd = app.add_subcommand("perf", "Per-frame cost of the shipped tasks and scaling curves (perf.json, perf.md)");
+  perf_cmd->add_option("--out", perf.out_dir, "Output folder (default results/perf)");
+  perf_cmd->add_flag("--quick", perf.quick, "One task, tiny scaling curves (smoke test)");
+  perf_cmd->add_option("--repeat", perf.repeat, "Repetitions per timed point (default 11, quick 3)")->check(CLI::NonNegativeNumber);
+  perf_cmd->add_option("--scenario", perf.scenarios, "Task scenarios to time (repeatable; default every shipped one)");
+  bool perf_no_plots = false;
+  perf_cmd->add_flag("--no-plots", perf_no_plots, "Do not call scripts/plot_perf.py");
+
   sb::bench::JacobiansCommandOptions jac;
   auto* jac_cmd = app.add_subcommand(
       "jacobians", "Every Jacobian variant on the same states of one episode (jacobians.json/csv); or a study file");
@@ -115,6 +125,14 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("list")) return sb::bench::ListCommand();
     if (*resolve_cmd) return sb::bench::ResolveCommand(resolve_name, resolve_set);
     if (*sag_cmd) return sb::bench::RunDemoSag(sag);
+#ifdef SOFTBENCH_HAVE_EPISODES
+    if (*perf_cmd) {
+      perf.plots = !perf_no_plots;
+      return sb::bench::RunPerf(perf);
+    }
+#else
+    if (*perf_cmd) throw std::runtime_error("perf: this build has no engine/controller modules");
+#endif
     if (*jac_cmd) {
       jac.plots = !jac_no_plots;
       return sb::bench::JacobiansCommand(jac);

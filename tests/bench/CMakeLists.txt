@@ -53,3 +53,17 @@ endif()
 # runtime faults recorded as statuses (short real episodes; the servo fed a broken Jacobian).
 softbench_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS softbench::bench)
 target_compile_definitions(test_bad_input PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+
+# Speed and scaling (issue 7): the perf kernels, the micro-benchmark's tiny run, and
+# `softbench perf --quick` (perf.json keys, no NaN). Timings are reported, never asserted.
+if(TARGET softbench_perf_stages)
+  softbench_add_test(test_perf SOURCES test_perf.cpp LIBS softbench_perf_stages)
+  add_test(NAME softbench_micro_smoke COMMAND softbench_micro --smoke)
+  set_tests_properties(softbench_micro_smoke PROPERTIES LABELS quick)
+endif()
+if(TARGET softbench_perf_stages AND TARGET softbench::sim AND TARGET softbench::render)
+  add_test(NAME bench_perf_smoke
+           COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/perf_smoke
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/perf_smoke.cmake)
+  set_tests_properties(bench_perf_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+endif()

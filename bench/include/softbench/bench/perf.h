@@ -73,7 +73,7 @@ std::vector<std::string> StageJacobianNames();
 struct PerfOptions {
   std::string out_dir = "results/perf";
   bool quick = false;   ///< one task, tiny scaling curves (smoke test)
-  int repeat = 0;       ///< repetitions per scaling point; 0 = default (quick 3, full 21)
+  int repeat = 0;       ///< repetitions per scaling point; 0 = default (quick 3, full 11)
   bool plots = true;    ///< scripts/plot_perf.py
   /// Task scenarios (names or paths); empty = every shipped scenario (quick: T2.1).
   std::vector<std::string> scenarios;
