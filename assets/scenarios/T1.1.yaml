@@ -26,5 +26,9 @@ initial_path:
         - {translate: [-0.04, -0.12, 0], rotate: [0, 0, -1.0]}
         - {translate: [0.05, -0.10, 0], rotate: [0, 0, 0.9]}
 servo: {action_mask: planar, gain: 1.0}
-camera: {eye: [0, -0.15, 0.6], target: [0, 0.02, 0.0], up: [0, 1, 0]}
+# Linear objects: the paper doubles the D435 resolution (848x480, §VI). At 424x240 a 1 cm rope is
+# ~4 px wide at 0.6 m and the tracked rope error on the table reached 10-14 mm (T1.1 seed 2
+# stalled at 18.7 mm lattice RMSE); at 848x480 T1.1 seeds 1-3 and T1.2/T1.3 seed 1 converge (ci settings).
+camera: {eye: [0, -0.15, 0.6], target: [0, 0.02, 0.0], up: [0, 1, 0],
+         intrinsics: {width: 848, height: 480, fx: 424.23, fy: 424.23, cx: 423.43, cy: 236.36}}
 stop: {duration: 25, threshold: 0.008}  # rope: 15x3x3 lattice on a 1 cm rope, tracking floor ~5 mm
