@@ -67,3 +67,6 @@ if(TARGET softbench_perf_stages AND TARGET softbench::sim AND TARGET softbench::
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/perf_smoke.cmake)
   set_tests_properties(bench_perf_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 endif()
+if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
+  softbench_add_test(test_runtime_faults SOURCES test_runtime_faults.cpp LIBS softbench::bench)
+endif()
