@@ -49,6 +49,24 @@ inline Check<std::string> OneOf(std::vector<std::string> choices) {
 
 int EditDistanceImpl(const std::string& a, const std::string& b);
 
+/// UTF-8 text whose only control characters are newline and tab.
+inline bool IsPlainText(const std::string& s) {
+  for (size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) return false;
+      ++i;
+      continue;
+    }
+    const int len = (c & 0xe0) == 0xc0 ? 2 : (c & 0xf0) == 0xe0 ? 3 : (c & 0xf8) == 0xf0 ? 4 : 0;
+    if (len == 0 || (len == 2 && c < 0xc2) || i + len > s.size()) return false;
+    for (int k = 1; k < len; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return false;
+    i += len;
+  }
+  return true;
+}
+
 /// Shortest text that parses back to the same double (fmt's "{}").
 inline std::string FormatDouble(double v) { return fmt::format("{}", v); }
 
@@ -155,6 +173,8 @@ class Reader {
     } else if constexpr (std::is_same_v<T, std::string>) {
       if (!n.IsScalar()) Fail(path, Text(n), "expected a string");
       value = n.Scalar();
+      // Found by fuzzing: NUL, control bytes or broken UTF-8 do not survive the resolved YAML.
+      if (!IsPlainText(value)) Fail(path, "<binary text>", "expected UTF-8 text without control characters");
     } else if constexpr (std::is_floating_point_v<T>) {
       if (!n.IsScalar() || !YAML::convert<T>::decode(n, value) || !std::isfinite(value))
         Fail(path, Text(n), "expected a finite number");
