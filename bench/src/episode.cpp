@@ -706,6 +706,7 @@ nlohmann::json RunEpisode(const Scenario& scenario, const std::string& dir, cons
     throw std::invalid_argument(fmt::format("max_wall_seconds = {}: must be >= 0 (0 = no cap)", options.max_wall_seconds));
   Scenario s = scenario;
   ResolveEngineDefaults(&s);  // throws std::invalid_argument for a bad object spec
+  s.Validate(s.name + " (resolved)");  // rules that need the engine's sizes (grasp points on the object)
   WriteEpisodeHeader(s, dir);
   Runner r(s, dir, options);
   return r.Run();

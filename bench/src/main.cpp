@@ -6,8 +6,8 @@
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/commands.h"
 #include "softbench/bench/demo_sag.h"
-#include "softbench/bench/perf.h"
 #include "softbench/bench/jacobians.h"
+#include "softbench/bench/perf.h"
 #include "softbench/bench/suite.h"
 #include "softbench/bench/sweep.h"
 
@@ -125,6 +125,10 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("list")) return sb::bench::ListCommand();
     if (*resolve_cmd) return sb::bench::ResolveCommand(resolve_name, resolve_set);
     if (*sag_cmd) return sb::bench::RunDemoSag(sag);
+    if (*jac_cmd) {
+      jac.plots = !jac_no_plots;
+      return sb::bench::JacobiansCommand(jac);
+    }
 #ifdef SOFTBENCH_HAVE_EPISODES
     if (*perf_cmd) {
       perf.plots = !perf_no_plots;
@@ -133,10 +137,6 @@ int main(int argc, char** argv) {
 #else
     if (*perf_cmd) throw std::runtime_error("perf: this build has no engine/controller modules");
 #endif
-    if (*jac_cmd) {
-      jac.plots = !jac_no_plots;
-      return sb::bench::JacobiansCommand(jac);
-    }
   } catch (const std::invalid_argument& e) {
     std::cerr << "softbench: " << e.what() << "\n";
     return 2;

@@ -18,18 +18,6 @@ add_test(NAME bench_determinism
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/determinism.cmake)
 set_tests_properties(bench_determinism PROPERTIES LABELS slow ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 
-# Sweeps (issue 7) and interrupted suites/sweeps (issue 8).
-softbench_add_test(test_bench_sweep SOURCES test_sweep.cpp LIBS softbench::bench)
-target_compile_definitions(test_bench_sweep PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-add_test(NAME bench_sweep_shard_merge
-         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sweep_shard
-                 -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shard.cmake)
-add_test(NAME bench_sweep_kill_resume
-         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sweep_resume
-                 -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.cmake)
-set_tests_properties(bench_sweep_shard_merge bench_sweep_kill_resume PROPERTIES LABELS slow
-                     ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
-
 # Shape figures and the wall-time cap (issue 6): PNGs written / switched off, --timeout status.
 add_test(NAME bench_figures_timeout
          COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/figures_timeout
@@ -49,11 +37,6 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   set_tests_properties(bench_jacobians_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 endif()
 
-# Reliability (issue 8): the bad-input table (every input class, every numeric family) and
-# runtime faults recorded as statuses (short real episodes; the servo fed a broken Jacobian).
-softbench_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS softbench::bench)
-target_compile_definitions(test_bad_input PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-
 # Speed and scaling (issue 7): the perf kernels, the micro-benchmark's tiny run, and
 # `softbench perf --quick` (perf.json keys, no NaN). Timings are reported, never asserted.
 if(TARGET softbench_perf_stages)
@@ -67,6 +50,23 @@ if(TARGET softbench_perf_stages AND TARGET softbench::sim AND TARGET softbench::
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/perf_smoke.cmake)
   set_tests_properties(bench_perf_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 endif()
+
+# Sweeps (issue 7) and interrupted suites/sweeps (issue 8).
+softbench_add_test(test_bench_sweep SOURCES test_sweep.cpp LIBS softbench::bench)
+target_compile_definitions(test_bench_sweep PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+add_test(NAME bench_sweep_shard_merge
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sweep_shard
+                 -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_shard.cmake)
+add_test(NAME bench_sweep_kill_resume
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sweep_resume
+                 -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.cmake)
+set_tests_properties(bench_sweep_shard_merge bench_sweep_kill_resume PROPERTIES LABELS slow
+                     ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
+# Reliability (issue 8): the bad-input table (every input class, every numeric family) and
+# runtime faults recorded as statuses (short real episodes; the servo fed a broken Jacobian).
+softbench_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS softbench::bench)
+target_compile_definitions(test_bad_input PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
   softbench_add_test(test_runtime_faults SOURCES test_runtime_faults.cpp LIBS softbench::bench)
 endif()

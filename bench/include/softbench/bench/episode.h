@@ -56,13 +56,13 @@ using ServoProbe = std::function<void(const ServoProbeContext&)>;
 struct EpisodeOptions {
   bool plots = true;    ///< call scripts/plot_episode.py (skipped with a warning if unavailable)
   bool verbose = false; ///< one line per servo frame on stderr
-  /// Called at every servo frame before the controller step (e.g. `softbench jacobians`).
-  /// Its cost is not counted in the servo timings. Exceptions end the episode (status error).
-  ServoProbe servo_probe;
   /// Write desired.png / initial.png / final.png (true surfaces, see figures.h). A figure that
   /// fails is a warning appended to summary "message", never a failed episode.
   bool figures = true;
   double max_wall_seconds = 0;  ///< wall-time cap of the whole episode [s]; 0 = none; < 0 invalid
+  /// Called at every servo frame before the controller step (e.g. `softbench jacobians`).
+  /// Its cost is not counted in the servo timings. Exceptions end the episode (status error).
+  ServoProbe servo_probe;
 };
 
 /// Never throws for numerical outcomes (they become the status); throws std::invalid_argument
