@@ -79,9 +79,9 @@ TEST_CASE("wrong types name the key and the value", "[bench][scenario]") {
 
 TEST_CASE("out-of-range values name the key, the value and the range", "[bench][scenario]") {
   CHECK_THAT(Msg([] { ParseScenario(std::string(kMinimal) + "servo: {gain: -0.1}\n", "x.yaml"); }),
-             Catch::Contains("x.yaml: servo.gain = -0.1: must be > 0"));
+             Catch::Contains("x.yaml: servo.gain = -0.1: must be in (0, 100]"));
   CHECK_THAT(Msg([] { ParseScenario(std::string(kMinimal) + "lattice: {nodes: [8, 1, 3]}\n", "x.yaml"); }),
-             Catch::Contains("lattice.nodes[1] = 1: must be >= 2"));
+             Catch::Contains("lattice.nodes[1] = 1: must be in [2, 100]"));
   CHECK_THAT(Msg([] { ParseScenario(std::string(kMinimal) + "object: {kind: jelly}\n", "x.yaml"); }),
              Catch::Contains("object.kind = jelly: must be one of"));
   CHECK_THAT(Msg([] { ParseScenario(std::string(kMinimal) + "object: {stiffness: {poisson: 0.5}}\n", "x.yaml"); }),

@@ -86,7 +86,7 @@ TEST_CASE("sim Jacobian translation columns match a longer real command on the w
 }
 
 TEST_CASE("sim stiffness scale changes the clone only", "[bench][sim_jacobian]") {
-  Cantilever c;
+  Cantilever c(5e4);  // soft: a sag of several cm, so its 1/E dependence shows
   const Points x0 = c.world->NodePositions();
   const double t0 = c.world->time();
   SimJacobianOptions o1, o10;
@@ -99,15 +99,21 @@ TEST_CASE("sim stiffness scale changes the clone only", "[bench][sim_jacobian]")
   // ground truth untouched: same state, same clock, same material
   CHECK(BitIdentical(c.world->NodePositions(), x0));
   CHECK(c.world->time() == t0);
-  CHECK(c.world->spec().material.youngs_modulus == 2e5);
+  CHECK(c.world->spec().material.youngs_modulus == 5e4);
   REQUIRE(J1.status == servo::JacobianStatus::kOk);
   REQUIRE(J10.status != servo::JacobianStatus::kNonFinite);
   // deterministic: the same scale gives the same matrix ...
   CHECK(BitIdentical(J1.J_sp, J1b.J_sp));
-  // ... and a 10× stiffer model a measurably different one (soft cantilever: sag-dependent).
-  const double diff = (J10.J_sp - J1.J_sp).norm() / J1.J_sp.norm();
-  INFO("relative difference scale 10 vs 1: " << diff);
+  // ... and a 10× stiffer model a measurably different one. Why only the rotation columns:
+  // with displacement-driven grippers the translation columns are a rigid motion of the
+  // cantilever whatever E is; E enters only through the gravity sag, which a gripper
+  // rotation re-orients (the sag, and so that response, scales with 1/E).
+  const auto rot = [](const Eigen::MatrixXd& J) { return J.rightCols<3>(); };
+  const double diff = (rot(J10.J_sp) - rot(J1.J_sp)).norm() / rot(J1.J_sp).norm();
+  const double diff_t = (J10.J_sp.leftCols<3>() - J1.J_sp.leftCols<3>()).norm() / J1.J_sp.leftCols<3>().norm();
+  INFO("relative difference scale 10 vs 1: rotation columns " << diff << ", translation columns " << diff_t);
   CHECK(diff > 0.05);
+  CHECK(diff_t < diff);  // the physics above: translation is (nearly) stiffness-free
 }
 
 TEST_CASE("scaled material scales E for tet kinds and stretch/bend for mass-spring kinds", "[bench][sim_jacobian]") {
