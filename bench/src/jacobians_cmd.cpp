@@ -82,13 +82,7 @@ double Mean(const std::vector<double>& v) {
     if (std::isfinite(x)) s += x, ++n;
   return n ? s / n : NAN;
 }
-double Median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+double Median(std::vector<double> v) { return FiniteMedian(std::move(v)); }
 
 void WriteMtx(const std::string& path, const Eigen::MatrixXd& J) {
   std::string t = fmt::format("%%MatrixMarket matrix array real general\n% J_sp: 3 n_s x 6 m, column-major\n{} {}\n",

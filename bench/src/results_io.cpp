@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "softbench/bench/results_io.h"
 
 #include <fcntl.h>
@@ -92,6 +93,14 @@ std::string CsvTable::Text() const {
     os << "\n";
   }
   return os.str();
+}
+
+double FiniteMedian(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 }  // namespace sb::bench

@@ -35,13 +35,7 @@ std::string Fixed(double v, int d) { return std::isfinite(v) ? fmt::format("{:.{
 std::string Str(const json& j, const char* k) {
   return j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : std::string();
 }
-double Median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+double Median(std::vector<double> v) { return FiniteMedian(std::move(v)); }
 json OptJson(const std::optional<std::string>& v) { return v ? json(*v) : json(nullptr); }
 std::string ShortKey(const std::string& k) { return k.substr(k.find_last_of('.') + 1); }
 

@@ -24,6 +24,9 @@ nlohmann::json ReadJsonFile(const std::string& path);
 /// Column-oriented CSV built in memory and written atomically at the end (episodes are
 /// short, and a partial steps.csv is still written on error: the runner calls Write in
 /// every exit path).
+/// Median of the finite values (mean of the two middle ones for an even count); NaN if none.
+double FiniteMedian(std::vector<double> v);
+
 class CsvTable {
  public:
   explicit CsvTable(std::vector<std::string> header) : header_(std::move(header)) {}
