@@ -70,8 +70,13 @@ struct Running {
   bool timed_out = false;
 };
 
-pid_t Spawn(const CellJob& j, const std::string& tmp, bool plots) {
-  std::vector<std::string> args = {SelfExe(), "run", j.scenario_path, "--out", tmp, "--seed", std::to_string(j.seed)};
+// The episode's own wall-time cap (status "timeout", partial steps.csv and summary kept);
+// the pool kills the child only if it overruns this by a grace period (a hung child).
+double KillAfter(double timeout) { return timeout * 1.1 + 30.0; }
+
+pid_t Spawn(const CellJob& j, const std::string& tmp, bool plots, double timeout) {
+  std::vector<std::string> args = {SelfExe(), "run", j.scenario_path, "--out", tmp, "--seed", std::to_string(j.seed),
+                                   "--timeout", fmt::format("{}", timeout)};
   if (!plots) args.push_back("--no-plots");
   for (const auto& s : j.set) {
     args.push_back("--set");
@@ -118,7 +123,7 @@ json CollectSummary(const CellJob& j, const Running& r, int wstatus, double time
   s.seed = j.seed;
   json sum = EmptySummary(s);
   if (r.timed_out)
-    sum["message"] = fmt::format("episode exceeded the {} s wall-time cap and was killed (see log.txt)", timeout);
+    sum["message"] = fmt::format("episode overran its {} s wall-time cap by the grace period and was killed (see log.txt)", timeout);
   else if (WIFSIGNALED(wstatus))
     sum["message"] = fmt::format("episode process killed by signal {} (see log.txt)", WTERMSIG(wstatus));
   else
@@ -206,7 +211,7 @@ CellPoolResult RunCells(const std::vector<CellJob>& jobs, const CellPoolOptions&
       r.index = todo[next++];
       r.tmp = fmt::format("{}/{}.tmp-{}", opt.out_dir, jobs[r.index].id, ::getpid());
       r.start = Clock::now();
-      r.pid = Spawn(jobs[r.index], r.tmp, opt.plots);
+      r.pid = Spawn(jobs[r.index], r.tmp, opt.plots, opt.timeout);
       running.push_back(r);
     }
     int wstatus = 0;
@@ -243,7 +248,7 @@ CellPoolResult RunCells(const std::vector<CellJob>& jobs, const CellPoolOptions&
     // Per-cell wall-time cap: kill the child; its cell becomes "error".
     for (auto& r : running) {
       const double secs = std::chrono::duration<double>(Clock::now() - r.start).count();
-      if (secs > opt.timeout && !r.timed_out) {
+      if (secs > KillAfter(opt.timeout) && !r.timed_out) {
         r.timed_out = true;
         ::kill(r.pid, SIGKILL);
       }

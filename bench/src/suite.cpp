@@ -51,7 +51,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::vector<std::string> kStatuses = {"converged", "stalled", "diverged", "tracking_lost", "error"};
+const std::vector<std::string> kStatuses = {"converged", "stalled", "diverged", "tracking_lost", "timeout", "error"};
 
 double NumOr(const json& j, const char* a, const char* b = nullptr) {
   const json* x = &j;

@@ -11,6 +11,12 @@ add_test(NAME bench_cli_smoke
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.cmake)
 set_tests_properties(bench_cli_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 
+# Suites pass their per-episode timeout to `run --timeout` (status timeout, files kept).
+add_test(NAME bench_suite_timeout
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/suite_timeout
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/suite_timeout.cmake)
+set_tests_properties(bench_suite_timeout PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
 # Determinism (issue 8): the same scenario + seed twice → identical results, timings aside.
 add_test(NAME bench_determinism
          COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/determinism

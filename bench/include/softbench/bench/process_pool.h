@@ -29,7 +29,7 @@ struct CellPoolOptions {
   std::string out_dir;
   std::string what = "cells";     ///< progress header, e.g. "suite ci"
   int jobs = 0;                   ///< 0 = all hardware threads
-  double timeout = 900.0;         ///< per-cell wall-time cap [s]; the cell becomes status error
+  double timeout = 900.0;         ///< per-cell wall-time cap [s], passed to `run --timeout` (status timeout, partial files kept); a child still running at 1.1·timeout + 30 s is killed and its cell becomes status error
   bool resume = false;            ///< skip cells whose folder holds summary.json
   bool plots = true;              ///< false: pass --no-plots to the children
 };

@@ -38,7 +38,7 @@ struct SuiteSpec {
   std::vector<unsigned> seeds = {1};
   std::vector<std::string> set;      ///< overrides for every episode (before the episode's own)
   GateSpec gates;
-  double timeout = 900.0;            ///< per-episode wall-time cap [s]; the cell becomes "error"
+  double timeout = 900.0;            ///< per-episode wall-time cap [s] (`run --timeout`: status "timeout"); see PoolOptions
   std::vector<SuiteEpisodeSpec> episodes;
 };
 
