@@ -38,6 +38,8 @@ int main(int argc, char** argv) {
   suite_cmd->add_option("--set", suite.set, "Override a key in every episode (repeatable)")->take_all();
   bool suite_no_plots = false;
   suite_cmd->add_flag("--no-plots", suite_no_plots, "Do not call the plotting scripts");
+  bool suite_no_figures = false;
+  suite_cmd->add_flag("--no-figures", suite_no_figures, "Episodes write no shape PNGs");
   suite_cmd->add_flag("--resume", suite.resume, "Skip episodes whose folder already holds summary.json");
 
   std::string sweep_name;
@@ -52,6 +54,8 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--set", sweep.set, "Override a key in every cell (repeatable)")->take_all();
   bool sweep_no_plots = false;
   sweep_cmd->add_flag("--no-plots", sweep_no_plots, "Do not call scripts/plot_sweep.py");
+  bool sweep_no_figures = false;
+  sweep_cmd->add_flag("--no-figures", sweep_no_figures, "Cells write no shape PNGs");
 
   std::string merge_out;
   std::vector<std::string> merge_dirs;
@@ -113,12 +117,14 @@ int main(int argc, char** argv) {
       const sb::bench::SuiteSpec spec = sb::bench::LoadSuite(sb::bench::ResolveSuitePath(suite_name));
       if (suite.out_dir.empty()) suite.out_dir = "results/" + spec.name;
       suite.plots = !suite_no_plots;
+      suite.figures = !suite_no_figures;
       return sb::bench::RunSuite(spec, suite);
     }
     if (*sweep_cmd) {
       const sb::bench::SweepSpec spec = sb::bench::LoadSweep(sb::bench::ResolveSweepPath(sweep_name), sweep.set);
       if (sweep.shard.size()) sb::bench::ParseShard(sweep.shard);
       sweep.plots = !sweep_no_plots;
+      sweep.figures = !sweep_no_figures;
       return sb::bench::RunSweep(spec, sweep);
     }
     if (*merge_cmd) return sb::bench::MergeSweeps(merge_out, merge_dirs, !merge_no_plots);

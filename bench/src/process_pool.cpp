@@ -74,10 +74,11 @@ struct Running {
 // the pool kills the child only if it overruns this by a grace period (a hung child).
 double KillAfter(double timeout) { return timeout * 1.1 + 30.0; }
 
-pid_t Spawn(const CellJob& j, const std::string& tmp, bool plots, double timeout) {
+pid_t Spawn(const CellJob& j, const std::string& tmp, bool plots, bool figures, double timeout) {
   std::vector<std::string> args = {SelfExe(), "run", j.scenario_path, "--out", tmp, "--seed", std::to_string(j.seed),
                                    "--timeout", fmt::format("{}", timeout)};
   if (!plots) args.push_back("--no-plots");
+  if (!figures) args.push_back("--no-figures");
   for (const auto& s : j.set) {
     args.push_back("--set");
     args.push_back(s);
@@ -211,7 +212,7 @@ CellPoolResult RunCells(const std::vector<CellJob>& jobs, const CellPoolOptions&
       r.index = todo[next++];
       r.tmp = fmt::format("{}/{}.tmp-{}", opt.out_dir, jobs[r.index].id, ::getpid());
       r.start = Clock::now();
-      r.pid = Spawn(jobs[r.index], r.tmp, opt.plots, opt.timeout);
+      r.pid = Spawn(jobs[r.index], r.tmp, opt.plots, opt.figures, opt.timeout);
       running.push_back(r);
     }
     int wstatus = 0;

@@ -236,6 +236,7 @@ int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& opt) {
   po.timeout = suite.timeout;
   po.resume = opt.resume;
   po.plots = opt.plots;
+  po.figures = opt.figures;
   const auto t0 = std::chrono::steady_clock::now();
   const CellPoolResult res = RunCells(jobs, po);
   // Tables hold the finished cells (all of them, unless interrupted).

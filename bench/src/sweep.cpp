@@ -450,6 +450,7 @@ int RunSweep(const SweepSpec& spec, const SweepRunOptions& opt) {
   po.timeout = spec.timeout;
   po.resume = opt.resume;
   po.plots = false;  // per-episode plots: the sweep plots are the point (and ~2 s per cell)
+  po.figures = opt.figures;
   const auto t0 = std::chrono::steady_clock::now();
   const CellPoolResult res = RunCells(jobs, po);
 

@@ -32,6 +32,7 @@ struct CellPoolOptions {
   double timeout = 900.0;         ///< per-cell wall-time cap [s], passed to `run --timeout` (status timeout, partial files kept); a child still running at 1.1·timeout + 30 s is killed and its cell becomes status error
   bool resume = false;            ///< skip cells whose folder holds summary.json
   bool plots = true;              ///< false: pass --no-plots to the children
+  bool figures = true;            ///< false: pass --no-figures to the children (no shape PNGs)
 };
 
 struct CellPoolResult {

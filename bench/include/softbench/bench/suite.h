@@ -50,6 +50,7 @@ struct SuiteRunOptions {
   int jobs = 0;                       ///< 0 = all hardware threads
   std::vector<std::string> set;       ///< CLI overrides applied last to every episode
   bool plots = true;
+  bool figures = true;                ///< per-episode shape PNGs (desired/initial/final.png)
   /// Skip episodes whose folder already holds summary.json (see process_pool.h). Without it,
   /// every episode reruns and replaces its folder when it finishes.
   bool resume = false;

@@ -104,6 +104,7 @@ struct SweepRunOptions {
   bool resume = false;
   bool force = false;                  ///< rerun into a folder that already holds cells
   bool plots = true;
+  bool figures = true;                 ///< per-cell shape PNGs (desired/initial/final.png)
   std::vector<std::string> set;        ///< CLI overrides (also part of the plan)
 };
 /// Runs the sweep. Exit code: 0 when every cell of the shard ran (failed cells are data: their
