@@ -66,7 +66,10 @@ add_test(NAME bench_sweep_shard_merge
 add_test(NAME bench_sweep_kill_resume
          COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sweep_resume
                  -DSWEEP=${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.cmake)
-set_tests_properties(bench_sweep_shard_merge bench_sweep_kill_resume PROPERTIES LABELS slow
+add_test(NAME bench_suite_kill_resume
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/suite_kill
+                 -DSUITE=${CMAKE_CURRENT_SOURCE_DIR}/suite_kill.yaml -P ${CMAKE_CURRENT_SOURCE_DIR}/suite_kill_resume.cmake)
+set_tests_properties(bench_sweep_shard_merge bench_sweep_kill_resume bench_suite_kill_resume PROPERTIES LABELS slow
                      ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 
 # Reliability (issue 8): the bad-input table (every input class, every numeric family) and

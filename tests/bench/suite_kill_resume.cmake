@@ -1,0 +1,114 @@
+cmake_policy(SET CMP0007 NEW)
+# ctest (issue 8): a `softbench suite` (tests/bench/suite_kill.yaml, 3 short episodes) killed
+# after its first finished episode, once with kill -9 and once with SIGINT, keeps exactly the
+# finished episode folders and no half-written file (no `*.tmp.<pid>` file outside a temp
+# folder; every kept summary.json parses); `--resume` runs only the rest, leaves no temp
+# folder, and its summary.csv equals an uninterrupted run's, timing columns (fps_*) aside.
+# SIGINT also writes the table of the finished episodes and exits 130. Negative control: the
+# interrupted runs really lost episodes (finished < total), so resume had work to do.
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+include(${CMAKE_CURRENT_LIST_DIR}/sweep_common.cmake)
+set(timing_columns "^(fps_.*|wall_seconds)$")
+
+function(count_cells dir finished temps)
+  file(GLOB done LIST_DIRECTORIES false ${dir}/*/summary.json)
+  set(n 0)
+  foreach(f IN LISTS done)
+    if(NOT f MATCHES "\\.tmp-")
+      file(READ ${f} s)
+      string(JSON status ERROR_VARIABLE err GET "${s}" status)
+      if(err)
+        message(FATAL_ERROR "${f} is not a complete summary: ${err}")
+      endif()
+      math(EXPR n "${n} + 1")
+    endif()
+  endforeach()
+  file(GLOB tmp LIST_DIRECTORIES true ${dir}/*.tmp-*)
+  list(LENGTH tmp t)
+  set(${finished} ${n} PARENT_SCOPE)
+  set(${temps} ${t} PARENT_SCOPE)
+endfunction()
+
+# Half-written files: WriteFileAtomic's temp files (<file>.tmp.<pid>) outside cell temp folders.
+function(expect_no_partial_files dir)
+  file(GLOB_RECURSE partial ${dir}/*.tmp.*)
+  list(FILTER partial EXCLUDE REGEX "\\.tmp-[0-9]+/")
+  if(partial)
+    message(FATAL_ERROR "half-written files in ${dir}: ${partial}")
+  endif()
+endfunction()
+
+# Starts the suite in the background, waits until an episode folder holds summary.json, sends SIG.
+function(interrupt sig dir rc_var)
+  execute_process(COMMAND sh -c "\"${SOFTBENCH}\" suite \"${SUITE}\" --out \"${dir}\" --jobs 1 --no-plots --no-figures 2>\"${dir}.log\" &
+pid=$!
+i=0
+while [ $i -lt 1200 ]; do
+  for f in \"${dir}\"/*/summary.json; do
+    case \"$f\" in *.tmp-*|*'*'*) ;; *) kill -${sig} $pid; wait $pid; echo $?; exit 0;; esac
+  done
+  i=$((i+1)); sleep 0.1
+done
+kill -9 $pid; echo timeout"
+                  OUTPUT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(${rc_var} "${rc}" PARENT_SCOPE)
+endfunction()
+
+function(resume dir finished)
+  execute_process(COMMAND ${SOFTBENCH} suite ${SUITE} --out ${dir} --jobs 2 --resume --no-plots --no-figures
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT err MATCHES "resume: ${finished} finished")
+    message(FATAL_ERROR "resume of ${dir} -> ${rc}: ${err}")
+  endif()
+  count_cells(${dir} n temps)
+  expect_no_partial_files(${dir})
+  if(NOT temps EQUAL 0 OR NOT n EQUAL ${total})
+    message(FATAL_ERROR "after resume of ${dir}: ${n} of ${total} episodes, ${temps} temp folders")
+  endif()
+  csv_without(${dir}/summary.csv resumed "${timing_columns}")
+  if(NOT resumed STREQUAL ref)
+    message(FATAL_ERROR "resumed ${dir}/summary.csv differs from the uninterrupted run (timings aside):\n${resumed}\n---\n${ref}")
+  endif()
+endfunction()
+
+execute_process(COMMAND ${SOFTBENCH} suite ${SUITE} --out ${OUT}/ref --jobs 2 --no-plots --no-figures
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "reference suite -> ${rc}: ${err}")
+endif()
+csv_without(${OUT}/ref/summary.csv ref "${timing_columns}")
+count_cells(${OUT}/ref total temps)
+if(NOT total EQUAL 3 OR NOT ref MATCHES "\nsheet,3,")
+  message(FATAL_ERROR "reference suite: ${total} episodes, table:\n${ref}")
+endif()
+
+# kill -9: no table is written; the finished episode folders stay, plus the temp folder in flight.
+interrupt(9 ${OUT}/kill rc)
+if(NOT rc EQUAL 137)
+  message(FATAL_ERROR "kill -9: expected exit 137, got '${rc}'")
+endif()
+execute_process(COMMAND sleep 1)  # the children die with the parent (PR_SET_PDEATHSIG)
+count_cells(${OUT}/kill kill_finished temps)
+expect_no_partial_files(${OUT}/kill)
+message(STATUS "after kill -9: ${kill_finished} of ${total} episodes finished, ${temps} temp folders")
+if(kill_finished LESS 1 OR NOT kill_finished LESS total)
+  message(FATAL_ERROR "after kill -9: ${kill_finished} of ${total} episodes finished")
+endif()
+resume(${OUT}/kill ${kill_finished})
+
+# SIGINT (Ctrl-C): the episode in flight is discarded, the table of the finished ones written.
+interrupt(INT ${OUT}/int rc)
+if(NOT rc EQUAL 130)
+  message(FATAL_ERROR "SIGINT: expected exit 130, got '${rc}'")
+endif()
+count_cells(${OUT}/int int_finished temps)
+expect_no_partial_files(${OUT}/int)
+file(STRINGS ${OUT}/int/summary.csv lines)
+list(LENGTH lines n_lines)
+math(EXPR rows "${n_lines} - 1")
+if(NOT temps EQUAL 0 OR int_finished LESS 1 OR NOT int_finished LESS total OR NOT rows EQUAL int_finished)
+  message(FATAL_ERROR "after SIGINT: ${int_finished} finished, ${rows} table rows, ${temps} temp folders")
+endif()
+resume(${OUT}/int ${int_finished})
+message(STATUS "suite interrupt ok: kill -9 kept ${kill_finished}, SIGINT kept ${int_finished} of ${total}; --resume reproduced the table")
