@@ -2,7 +2,8 @@
 # Builds the libFuzzer targets (fuzz/) with clang in build-fuzz/ and runs each for a bounded time.
 # Usage: scripts/fuzz.sh [seconds per target, default 60] [target ...]
 #        (targets: fuzz_scenario fuzz_suite fuzz_sweep; default all three)
-# Needs clang-14 + libclang-rt-14-dev (Debian; not in scripts/install-deps.sh: on demand, see README).
+# Needs clang-14 + libclang-rt-14-dev (scripts/install-deps.sh installs them). scripts/test.sh
+# (CI) calls it with 20 s per target: 60 s of fuzzing in all.
 # Seeds: the shipped assets/scenarios and assets/suites plus fuzz/seeds/; new inputs go to
 # build-fuzz/corpus/<target>/ (kept between runs), crashes to build-fuzz/artifacts/<target>/.
 # Exit status: 0 = no crash, hang (-timeout), leak-free OOM (-rss_limit_mb) or sanitizer report.
@@ -12,8 +13,10 @@ SECONDS_PER_TARGET=${1:-60}
 shift || true
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=(fuzz_scenario fuzz_suite fuzz_sweep)
-CXX=${CXX_FUZZ:-clang++}
-CC=${CC_FUZZ:-clang}
+# clang-14 is what install-deps.sh installs; the unversioned clang only if a machine has it alone.
+if command -v clang++-14 >/dev/null; then DEF_CXX=clang++-14 DEF_CC=clang-14; else DEF_CXX=clang++ DEF_CC=clang; fi
+CXX=${CXX_FUZZ:-$DEF_CXX}
+CC=${CC_FUZZ:-$DEF_CC}
 B=build-fuzz
 if [ ! -f $B/CMakeCache.txt ]; then
   cmake -S . -B $B -DSOFTBENCH_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -19,6 +19,7 @@ PACKAGES=(
   libfmt-dev
   libstb-dev
   python3-matplotlib
+  clang-14 libclang-rt-14-dev          # libFuzzer + ASan/UBSan runtimes: scripts/test.sh runs fuzz/ (scripts/fuzz.sh)
 )
 
 missing=()
