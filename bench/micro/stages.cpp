@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -210,7 +211,10 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
   LatticeFitResult fit;
   out->push_back({"arap", Measure(reps, [&] { fit = fitter.Fit(matched, targets, known_pos, &s, &R); }, [&] { s = sc.s_prev; }),
                   ""});
-  out->back().note = std::to_string(fit.iterations) + " flip-flop it";
+  char fit_note[96];
+  std::snprintf(fit_note, sizeof fit_note, "%d flip-flop it, %s (factor %.3f ms, iterations %.3f ms)", fit.iterations,
+                ToString(fit.status), fit.factor_ms, fit.iterate_ms);
+  out->back().note = fit_note;
   // The whole tracker frame (grippers known, as in the episodes: their rigid fit replaces ICP).
   Tracker tracker(m, to, Isometry3::Identity(), &rn);
   for (size_t g = 0; g < sc.gripped.size(); ++g) tracker.SetKnownNodes(static_cast<int>(g), sc.gripped[g], sc.X0[g]);

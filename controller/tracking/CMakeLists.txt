@@ -2,6 +2,7 @@
 # camera centre/pose, the gripper poses and the rest cloud p^u. Never links engine targets.
 add_library(softbench_tracking
   src/kd_tree.cpp
+  src/point_grid.cpp
   src/cloud_filter.cpp
   src/surface_normals.cpp
   src/rigid_icp.cpp

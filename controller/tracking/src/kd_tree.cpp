@@ -27,6 +27,7 @@ constexpr int kLeafSize = 12;
 struct PointKdTree::Impl {
   ColumnsAdaptor data;
   std::unique_ptr<Tree> tree;
+  bool built = false;  // the k-d tree matches `data` (KNearest builds it on demand)
 };
 
 PointKdTree::PointKdTree() : impl_(std::make_unique<Impl>()) {}
@@ -39,28 +40,21 @@ void PointKdTree::Build(const Points& P, int count) {
   SB_CHECK(n <= P.cols());
   impl_->data.P = &P;
   impl_->data.n = n;
+  impl_->built = false;
   size_ = n;
-  if (!impl_->tree) {
-    impl_->tree = std::make_unique<Tree>(3, impl_->data,
-                                         nanoflann::KDTreeSingleIndexAdaptorParams(
-                                             kLeafSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
-  }
-  if (n > 0) impl_->tree->buildIndex();
-}
-
-int PointKdTree::Nearest(const Vec3& q, double* dist2) const {
-  if (size_ == 0) return -1;
-  uint32_t idx = 0;
-  double d2 = 0.0;
-  nanoflann::KNNResultSet<double, uint32_t> rs(1);
-  rs.init(&idx, &d2);
-  impl_->tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
-  if (dist2) *dist2 = d2;
-  return static_cast<int>(idx);
+  grid_.Build(P, n);
 }
 
 int PointKdTree::KNearest(const Vec3& q, int k, int* idx, double* dist2) const {
   if (size_ == 0 || k <= 0) return 0;
+  if (!impl_->built) {
+    if (!impl_->tree)
+      impl_->tree = std::make_unique<Tree>(3, impl_->data,
+                                           nanoflann::KDTreeSingleIndexAdaptorParams(
+                                               kLeafSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
+    impl_->tree->buildIndex();
+    impl_->built = true;
+  }
   static_assert(sizeof(int) == sizeof(uint32_t));
   nanoflann::KNNResultSet<double, uint32_t> rs(static_cast<uint32_t>(k));
   rs.init(reinterpret_cast<uint32_t*>(idx), dist2);

@@ -44,7 +44,8 @@ IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Po
     for (int a = 0; a < count; a += stride) {
       const Vec3 x = R * src.col(a) + t;
       double d2;
-      const int j = dst_tree.Nearest(x, &d2);
+      // Radius-limited: a pair beyond max_distance is rejected anyway, so its search can stop early.
+      const int j = dst_tree.Nearest(x, &d2, o.max_distance);
       if (j < 0 || d2 > maxd2) continue;
       sc.pair_src[np] = a;
       sc.pair_dst[np] = j;

@@ -1,0 +1,120 @@
+// The uniform-grid nearest-neighbour index (point_grid.h) against brute force: volumes,
+// flat and straight point sets, queries far outside the box, radius limits, ties.
+#include <catch2/catch.hpp>
+#include <random>
+#include <stdexcept>
+
+#include "softbench/tracking/kd_tree.h"
+#include "softbench/tracking/point_grid.h"
+
+using namespace sb;
+using namespace sb::tracking;
+
+namespace {
+
+// Brute-force nearest with the grid's tie rule (lowest index); max_dist > 0 limits the radius.
+int BruteNearest(const Points& P, int n, const Vec3& q, double* d2, double max_dist = 0) {
+  int best = -1;
+  double bd = max_dist > 0 ? max_dist * max_dist : 1e300;
+  for (int j = 0; j < n; ++j) {
+    const double d = (P.col(j) - q).squaredNorm();
+    if (d < bd || (d == bd && best < 0)) bd = d, best = j;
+  }
+  *d2 = bd;
+  return best;
+}
+
+Points Random(int n, uint32_t seed, const Vec3& scale) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Points P(3, n);
+  for (int j = 0; j < n; ++j) P.col(j) = Vec3(u(rng), u(rng), u(rng)).cwiseProduct(scale);
+  return P;
+}
+
+// Queries inside and up to 3× the box size outside it.
+int CountMismatches(const PointGrid& g, const Points& P, int n, const Points& Q, double max_dist = 0) {
+  int bad = 0;
+  for (int q = 0; q < Q.cols(); ++q) {
+    double d2g = -1, d2b = -1;
+    const int ig = g.Nearest(Q.col(q), &d2g, max_dist);
+    const int ib = BruteNearest(P, n, Q.col(q), &d2b, max_dist);
+    if (ig != ib || (ib >= 0 && d2g != d2b)) ++bad;
+  }
+  return bad;
+}
+
+}  // namespace
+
+TEST_CASE("Point grid: exact nearest neighbours on volumes, sheets and lines", "[tracking][kdtree][grid]") {
+  const std::vector<std::pair<std::string, Vec3>> shapes = {
+      {"volume", Vec3(0.1, 0.1, 0.1)}, {"sheet", Vec3(0.15, 0.1, 0.0)},  // exactly flat: one cell in z
+      {"thin sheet", Vec3(0.15, 0.1, 0.002)}, {"line", Vec3(0.25, 0.0, 0.0)}};
+  for (const auto& [name, scale] : shapes)
+    for (double cell : {0.0, 0.003, 0.05}) {
+      DYNAMIC_SECTION(name << " cell " << cell) {
+        const Points P = Random(800, 11, scale);
+        PointGrid g;
+        g.Build(P, -1, cell);
+        REQUIRE(g.Size() == 800);
+        if (cell > 0) CHECK(g.CellSize() == cell);
+        CHECK(CountMismatches(g, P, 800, Random(300, 12, 1.2 * scale + Vec3::Constant(0.01))) == 0);
+        CHECK(CountMismatches(g, P, 800, Random(100, 13, Vec3::Constant(0.6))) == 0);  // far outside
+        CHECK(CountMismatches(g, P, 800, Random(300, 14, scale), 0.004) == 0);         // radius-limited
+        // Only the first 100 columns count.
+        g.Build(P, 100, cell);
+        CHECK(CountMismatches(g, P, 100, Random(200, 15, scale)) == 0);
+      }
+    }
+}
+
+TEST_CASE("Point grid: radius limit, ties, empty sets and bad input", "[tracking][kdtree][grid]") {
+  Points P(3, 4);
+  P << 0.0, 0.01, 0.01, 0.3, 0, 0, 0, 0, 0, 0, 0, 0;  // columns 1 and 2 coincide
+  PointGrid g;
+  g.Build(P);
+  double d2 = -1;
+  CHECK(g.Nearest(Vec3(0.011, 0, 0), &d2) == 1);  // tie between 1 and 2: the lower index
+  CHECK(d2 == Approx(1e-6));
+  // Radius: 90 mm misses the point 100 mm away (d2 untouched), 110 mm finds it; the control
+  // shows the unlimited query does find it.
+  d2 = -1;
+  CHECK(g.Nearest(Vec3(0.2, 0, 0), &d2, 0.09) == -1);
+  CHECK(d2 == -1);
+  CHECK(g.Nearest(Vec3(0.2, 0, 0), &d2, 0.11) == 3);
+  CHECK(g.Nearest(Vec3(0.2, 0, 0), &d2) == 3);
+  // A query 10 m away still finds the nearest (the search covers the whole grid).
+  CHECK(g.Nearest(Vec3(-10, 3, 2)) == 0);
+  g.Build(P, 0);
+  CHECK(g.Nearest(Vec3::Zero()) == -1);
+  P(1, 2) = std::nan("");
+  CHECK_THROWS_AS(g.Build(P), std::invalid_argument);
+  CHECK_THROWS_WITH(g.Build(P), Catch::Contains("points[2]"));
+  P(1, 2) = 0;
+  CHECK_THROWS_WITH(g.Build(P, -1, -0.1), Catch::Contains("point_grid.cell"));
+}
+
+TEST_CASE("PointKdTree: grid Nearest and k-d tree KNearest agree with brute force", "[tracking][kdtree]") {
+  const Points P = Random(600, 21, Vec3(0.15, 0.1, 0.02));
+  PointKdTree t;
+  t.Build(P);
+  const Points Q = Random(100, 22, Vec3(0.2, 0.12, 0.05));
+  int bad = 0;
+  for (int q = 0; q < Q.cols(); ++q) {
+    double d2b, d2;
+    const int ib = BruteNearest(P, 600, Q.col(q), &d2b);
+    bad += t.Nearest(Q.col(q), &d2) != ib || d2 != d2b;
+    int idx[5];
+    double dk[5];
+    REQUIRE(t.KNearest(Q.col(q), 5, idx, dk) == 5);
+    bad += idx[0] != ib;
+    for (int k = 1; k < 5; ++k) bad += dk[k] < dk[k - 1];
+  }
+  CHECK(bad == 0);
+  // Rebuilt over fewer columns, KNearest must rebuild its tree too.
+  t.Build(P, 10);
+  int idx[3];
+  double dk[3];
+  REQUIRE(t.KNearest(Q.col(0), 3, idx, dk) == 3);
+  for (int k = 0; k < 3; ++k) CHECK(idx[k] < 10);
+}
