@@ -10,11 +10,14 @@ seed: 71
 object:
   kind: rope
   size: [0.5, 0.01, 0.01]
-  resolution: [36, 3, 3]            # ~1.4 cm along the rope, like the engine's 0.7 m default
+  resolution: [26, 3, 3]            # ~2 cm along the rope (engine default 1.4 cm): the sim Jacobian settles 13 clones per update
   stiffness: {youngs_modulus: 2e6}  # true E (engine rope default 1e7): soft enough to droop visibly
   position: [0, 0, 0.45]
   surface_facing: all               # the camera looks from the side
-lattice: {nodes: [11, 3, 3]}
+  # 25 /s (engine default 5): the sim Jacobian settles every clone to a 1e-5 m window within
+  # 4 s; the drooping rope at 5 /s does not (not_converged), at 25 /s it does (status ok).
+  mass_damping: 25
+lattice: {nodes: [9, 3, 3]}
 table: {enabled: false}
 grippers:
   - {name: hand, grasp: [-0.23, 0, 0], radius: 0.025}   # clamps the last ~4.5 cm of the rope

@@ -8,4 +8,5 @@ set: ["stop.duration=12", "object.surface_samples=600", "sim.dt=0.01666666666666
 zip:
   - servo.jacobian:            [sim, sim, sim, sim, sim, exact, paper]
     servo.sim_stiffness_scale: [0.1, 0.3, 1,   3,   10,  ~,     ~]
-timeout: 1500
+    servo.jacobian_every:      [60,  60,  60,  60,  60,  ~,     ~]   # see mismatch-cloth.yaml
+timeout: 2400
