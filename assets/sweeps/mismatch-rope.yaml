@@ -6,7 +6,8 @@ seeds: [1]
 # stiffness-rope.yaml). The mismatch axis is the zip below; the ARAP variants need no stiffness.
 set: ["stop.duration=12", "object.surface_samples=600", "sim.dt=0.016666666666666666", "stop.threshold=0.008"]
 zip:
-  - servo.jacobian:            [sim, sim, sim, sim, sim, exact, paper]
-    servo.sim_stiffness_scale: [0.1, 0.3, 1,   3,   10,  ~,     ~]
-    servo.jacobian_every:      [60,  60,  60,  60,  60,  ~,     ~]   # see mismatch-cloth.yaml
+  # Cheap ARAP cells and the matched model first, so a cut-short run still has the anchors.
+  - servo.jacobian:            [exact, paper, sim, sim, sim, sim, sim]
+    servo.sim_stiffness_scale: [~,     ~,     1,   0.1, 10,  0.3, 3]
+    servo.jacobian_every:      [~,     ~,     60,  60,  60,  60,  60]   # see mismatch-cloth.yaml
 timeout: 2400
