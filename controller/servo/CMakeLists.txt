@@ -4,6 +4,7 @@ add_library(softbench_servo
   src/partition.cpp
   src/grasp.cpp
   src/arap_hessian.cpp
+  src/supernodal_cholesky.cpp
   src/jacobian.cpp
   src/jacobian_exact.cpp
   src/jacobian_numeric.cpp

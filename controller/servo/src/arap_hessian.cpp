@@ -184,13 +184,19 @@ bool ArapHessian::Assemble(const Points& s, const lattice::Rotations& R) {
     const Mat3 halfK = 0.5 * K;
     for (int b = 0; b < d; ++b) T[b] = halfK * beta[b];
     const int* bp = &block_pos_[ring_off_[i]];
+    // The node's term is symmetric: block (b, a) = block (a, b)ᵀ, so each pair is computed once.
     for (int b = 0; b < d; ++b) {
-      const int stride = col_len_[ring[b]];
-      for (int a = 0; a < d; ++a) {
+      const int stride_b = col_len_[ring[b]];
+      for (int a = 0; a <= b; ++a) {
         const Mat3 blk = beta[a].transpose() * T[b];
         double* base = v + bp[a * d + b];
         for (int c = 0; c < 3; ++c)
-          for (int r = 0; r < 3; ++r) base[c * stride + r] -= blk(r, c);
+          for (int r = 0; r < 3; ++r) base[c * stride_b + r] -= blk(r, c);
+        if (a == b) continue;
+        const int stride_a = col_len_[ring[a]];
+        double* mirror = v + bp[b * d + a];
+        for (int c = 0; c < 3; ++c)
+          for (int r = 0; r < 3; ++r) mirror[c * stride_a + r] -= blk(c, r);
       }
     }
   }

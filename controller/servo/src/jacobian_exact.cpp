@@ -1,10 +1,12 @@
 // "exact" Jacobian: J_rg = −H_rr⁻¹ H_rg on the fixed two-ring pattern of ArapHessian,
 // r = servoed ∪ free (servoed first, so J_sg is the top 3 n_s rows); and "laplacian".
 // The symbolic analysis of H_rr is done once per instance (the pattern depends only on the
-// model and the partition); each Compute() refactors numerically (ExactSolver::kDirect) or, by
-// default (kRefine), reuses an earlier call's factors with iterative refinement against the
-// current H_rr and refactors only when that does not converge quickly.
-// H_rr is ordered by AMD on its node graph (NodeAmdOrdering).
+// model and the partition); each Compute() refactors numerically (ExactSolver::kDirect) or
+// reuses an earlier call's factors with iterative refinement (kRefine) and refactors only when
+// that does not converge quickly.
+// Factorisation: supernodal Cholesky (SupernodalCholesky: dense panels, node-graph AMD); where
+// H_rr is not positive definite (tracked shapes away from equilibrium can make it indefinite)
+// it falls back to Eigen's SimplicialLDLT on the same ordering, which accepts negative pivots.
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
@@ -16,6 +18,7 @@
 #include "softbench/servo/arap_hessian.h"
 #include "softbench/servo/grasp.h"
 #include "softbench/servo/jacobian.h"
+#include "softbench/servo/supernodal_cholesky.h"
 
 namespace sb::servo {
 
@@ -66,34 +69,7 @@ RowMajorMatrix SymProduct(const Eigen::SparseMatrix<double>& A, const RowMajorMa
   return Y;
 }
 
-// Fill-reducing ordering for H_rr: AMD on the node graph (one vertex per 3×3 block), each node's
-// three axes kept consecutive. H_rr's blocks are full 3×3, so nothing is lost by not splitting a
-// node, and the ordering is cheaper to compute and measured better than scalar AMD on the
-// expanded pattern: servo_bench factorisation ~15–25% faster on the 8×4×4 volume, unchanged on
-// rope and sheet. Any symmetric permutation gives the same J up to rounding.
-struct NodeAmdOrdering {
-  using PermutationType = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
-  template <typename MatrixType>
-  void operator()(const MatrixType& A, PermutationType& perm) {
-    const int n = static_cast<int>(A.rows());
-    const int nb = n / 3;
-    SB_CHECK(3 * nb == n);
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(static_cast<size_t>(A.nonZeros()));
-    for (int c = 0; c < A.outerSize(); ++c)
-      for (typename MatrixType::InnerIterator it(A, c); it; ++it)
-        t.emplace_back(static_cast<int>(it.row()) / 3, c / 3, 1.0);
-    Eigen::SparseMatrix<double> B(nb, nb);
-    B.setFromTriplets(t.begin(), t.end());
-    PermutationType pb;
-    Eigen::AMDOrdering<int>()(B, pb);
-    perm.resize(n);
-    for (int i = 0; i < nb; ++i)
-      for (int k = 0; k < 3; ++k) perm.indices()(3 * i + k) = 3 * pb.indices()(i) + k;
-  }
-};
-
-using HrrLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, NodeAmdOrdering>;
+using HrrLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, BlockAmdOrdering<3>>;
 
 class HessianJacobian final : public JacobianProvider {
  public:
@@ -135,7 +111,7 @@ class HessianJacobian final : public JacobianProvider {
     }
     for (int c = 0; c < n; ++c) H_rr_.outerIndexPtr()[c + 1] += H_rr_.outerIndexPtr()[c];
     // Structural diagonal guarantees a valid symbolic analysis even where values vanish.
-    ldlt_.analyzePattern(H_rr_);
+    if (opt_.factorization == ExactFactorization::kSupernodal) chol_.Analyze(H_rr_);
   }
 
   std::string Name() const override { return "exact"; }
@@ -206,7 +182,7 @@ class HessianJacobian final : public JacobianProvider {
     if (!Factor()) return JacobianStatus::kSingular;
     factored_ = true;
     stats_.refactored = true;
-    X_ = SolveMany(ldlt_, B);
+    X_ = SolveWithFactors(B);
     return JacobianStatus::kOk;
   }
 
@@ -217,7 +193,7 @@ class HessianJacobian final : public JacobianProvider {
   bool Refine(const RowMajorMatrix& B, int steps) {
     double prev = std::numeric_limits<double>::infinity();
     for (int k = 0; k < steps; ++k) {
-      const RowMajorMatrix dX = SolveMany(ldlt_, B - SymProduct(H_rr_, X_));
+      const RowMajorMatrix dX = SolveWithFactors(B - SymProduct(H_rr_, X_));
       X_ += dX;
       ++stats_.refinements;
       const double d = dX.norm(), x = X_.norm();
@@ -235,13 +211,29 @@ class HessianJacobian final : public JacobianProvider {
     return false;
   }
 
+  // Supernodal LLᵀ; SimplicialLDLᵀ (analysed on first use) where H_rr is not positive definite.
   bool Factor() {
+    stats_.factorization = "supernodal_llt";
+    if (opt_.factorization == ExactFactorization::kSupernodal && chol_.Factor(H_rr_)) {
+      use_ldlt_ = false;
+      return true;
+    }
+    stats_.factorization = "simplicial_ldlt";
+    use_ldlt_ = true;
+    if (!ldlt_analyzed_) {
+      ldlt_.analyzePattern(H_rr_);
+      ldlt_analyzed_ = true;
+    }
     ldlt_.factorize(H_rr_);
     if (ldlt_.info() != Eigen::Success) return false;
     const auto& D = ldlt_.vectorD();
     if (!D.allFinite()) return false;
     const double dmax = D.cwiseAbs().maxCoeff();
     return dmax > 0.0 && (D.array().abs() > 1e-12 * dmax).all();
+  }
+
+  RowMajorMatrix SolveWithFactors(const RowMajorMatrix& B) const {
+    return use_ldlt_ ? SolveMany(ldlt_, B) : chol_.Solve(B);
   }
 
   const lattice::LatticeModel* model_;
@@ -252,7 +244,10 @@ class HessianJacobian final : public JacobianProvider {
   Eigen::SparseMatrix<double> H_rr_;
   std::vector<int> rr_src_;
   std::vector<std::tuple<int, int, int>> rg_;  // (row in r, col in g, src)
+  SupernodalCholesky chol_;
   HrrLdlt ldlt_;
+  bool ldlt_analyzed_ = false;
+  bool use_ldlt_ = false;  // the current factors are ldlt_'s (H_rr was not positive definite)
   bool factored_ = false;  // ldlt_ holds valid factors of some earlier H_rr
   int backoff_ = 0, skip_ = 0;  // kRefine: calls to refactor without trying the stale factors
   RowMajorMatrix X_;       // last solution H_rr⁻¹ B (warm start for kRefine)

@@ -1,5 +1,5 @@
 softbench_add_test(test_servo
-  SOURCES test_arap.cpp test_arap_hessian.cpp test_jacobians.cpp test_partition_grasp.cpp test_control.cpp test_planner.cpp test_exact_solver.cpp
+  SOURCES test_arap.cpp test_arap_hessian.cpp test_jacobians.cpp test_partition_grasp.cpp test_control.cpp test_planner.cpp test_exact_solver.cpp test_supernodal_cholesky.cpp
   LIBS softbench::servo)
 
 # Micro-benchmark (servo_bench) and its smoke run.

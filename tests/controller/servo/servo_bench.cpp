@@ -184,8 +184,11 @@ int main(int argc, char** argv) {
   std::printf("# Jacobian cost [ms, %s], medians of %d (numeric: %d run); full servoing, bent equilibrium, 8 "
               "nodes/gripper\n# step = ShapeServo::Step (exact J_sp + control law); ctrl = control law alone\n",
               g_wall ? "wall" : "thread CPU", reps, reps_numeric);
-  std::printf("%-7s %2s | %8s %8s %8s %9s %7s %12s %12s | %8s %8s %8s | %6s %6s\n", "lattice", "m", "paper", "exact",
-              "exact_sp", "laplacian", "dimrig", "numeric_sp", "numeric_sg", "step", "step_Hz", "ctrl_Hz", "sg/ex", "sp/exsp");
+  std::printf("# exsp_smp = exact_sp with the simplicial LDLT factorisation (the earlier solver); smp/sn = its cost "
+              "over the default supernodal one's\n");
+  std::printf("%-7s %2s | %8s %8s %8s %8s %6s %9s %7s %12s %12s | %8s %8s %8s | %6s %6s\n", "lattice", "m", "paper",
+              "exact", "exact_sp", "exsp_smp", "smp/sn", "laplacian", "dimrig", "numeric_sp", "numeric_sg", "step",
+              "step_Hz", "ctrl_Hz", "sg/ex", "sp/exsp");
   int failures = 0;
   for (Shape sh : shapes) {
     const lattice::LatticeModel model = MakeLattice(sh);
@@ -210,6 +213,9 @@ int main(int argc, char** argv) {
       ExactJacobianOptions eo = ed;
       eo.compute_jsg = false;
       const double exact_sp = cost(MakeExactJacobian(model, p, eo), reps);
+      ExactJacobianOptions es = eo;
+      es.factorization = ExactFactorization::kSimplicial;
+      const double exact_sp_simplicial = cost(MakeExactJacobian(model, p, es), reps);
       const double lap = cost(MakeLaplacianJacobian(model, p), reps);
       const double dr = cost(MakeDiminishingRigidityJacobian(model, p), reps);
       NumericJacobianOptions no;
@@ -231,9 +237,9 @@ int main(int argc, char** argv) {
       Eigen::VectorXd e(Jsp.J_sp.rows());
       for (size_t a = 0; a < p.servoed.size(); ++a) e.segment<3>(3 * a) = eq.s.col(p.servoed[a]) - target.col(p.servoed[a]);
       const double ctrl = MedianMs(reps, [&] { ComputeCommand(Jsp.J_sp, e, 1.0, ControlOptions{}); });
-      std::printf("%-7s %2d | %8.3f %8.3f %8.3f %9.3f %7.3f %12.1f %12.1f | %8.3f %8.0f %8.0f | %6.0f %6.0f\n",
-                  Name(sh), m, paper, exact, exact_sp, lap, dr, num_sp, num_sg, step, 1e3 / step, 1e3 / ctrl,
-                  num_sg / exact, num_sp / exact_sp);
+      std::printf("%-7s %2d | %8.3f %8.3f %8.3f %8.3f %6.2f %9.3f %7.3f %12.1f %12.1f | %8.3f %8.0f %8.0f | %6.0f %6.0f\n",
+                  Name(sh), m, paper, exact, exact_sp, exact_sp_simplicial, exact_sp_simplicial / exact_sp, lap, dr,
+                  num_sp, num_sg, step, 1e3 / step, 1e3 / ctrl, num_sg / exact, num_sp / exact_sp);
     }
   }
   failures += TrajectoryTable(shapes, grippers, smoke ? 4 : 40);

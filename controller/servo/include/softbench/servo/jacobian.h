@@ -7,10 +7,10 @@
 ///   "paper"                eq. (9)–(24) literally (A_i on absolute coordinates, three identical
 ///                          rows of Q, Schur complement of eq. 24). Not translation invariant.
 ///   "exact"                implicit-function Jacobian with the exact derivative of the polar
-///                          rotations (arap_hessian.h); symmetric H; sparse LDLT of H_rr,
-///                          r = servoed ∪ free, ordered by AMD on the node graph, symbolic analysis
-///                          reused between calls; by default the factors are reused across calls
-///                          with iterative refinement (ExactSolver).
+///                          rotations (arap_hessian.h); symmetric H; supernodal Cholesky of H_rr
+///                          (LDLᵀ where H_rr is indefinite; ExactFactorization), r = servoed ∪
+///                          free, ordered by AMD on the node graph, symbolic analysis reused
+///                          between calls; refactored every call unless ExactSolver::kRefine.
 ///   "numeric"              central differences through the nonlinear ArapSolver (ARAP-SS).
 ///   "laplacian"            rotations frozen: H = L ⊗ I.
 ///   "diminishing-rigidity" Berenson et al. 2013 heuristic (J_sp is the primary output there).
@@ -79,11 +79,23 @@ const char* ToString(ExactSolver s);
 /// "direct" | "refine"; throws std::invalid_argument naming `field` otherwise.
 ExactSolver ExactSolverFromString(const std::string& s, const std::string& field = "jacobian.exact.solver");
 
+/// How H_rr is factored (both on the same node-graph AMD ordering, symbolic analysis once):
+///   kSupernodal  SupernodalCholesky (dense panels); where H_rr is not positive definite (tracked
+///                shapes away from equilibrium) it falls back to kSimplicial for that call. Default:
+///                measured 2.5–3× faster factorisation on the 8×8×3 sheet (servo_bench).
+///   kSimplicial  Eigen's SimplicialLDLT always (the earlier solver, kept for comparison).
+enum class ExactFactorization { kSupernodal, kSimplicial };
+const char* ToString(ExactFactorization f);
+/// "supernodal" | "simplicial"; throws std::invalid_argument naming `field` otherwise.
+ExactFactorization ExactFactorizationFromString(const std::string& s,
+                                                const std::string& field = "jacobian.exact.factorization");
+
 struct ExactJacobianOptions {
   /// Also form J_sg (3 n_g right-hand sides). false: solve only the 6 m right-hand sides
   /// H_rg·G for J_sp (J_sg left empty) — the fast path for the control loop.
   bool compute_jsg = true;
   ExactSolver solver = ExactSolver::kDirect;
+  ExactFactorization factorization = ExactFactorization::kSupernodal;
   /// kRefine: stop when ‖ΔX‖_F ≤ tolerance·‖X‖_F (the remaining error is then ≈ ρ·tolerance,
   /// ρ < 1 the contraction of the stale factorisation). In (0, 1e-3].
   double tolerance = 1e-10;
@@ -128,6 +140,9 @@ struct ExactSolveStats {
   int refinements = 0;           ///< refinement steps with stale factors (kRefine).
   bool refactored = false;       ///< H_rr was factored in this call (always, for kDirect).
   double last_correction = 0.0;  ///< ‖ΔX‖_F/‖X‖_F of the last refinement step.
+  /// Of the last refactorisation: "supernodal_llt", or "simplicial_ldlt" where H_rr was not
+  /// positive definite (empty if this call did not factor).
+  const char* factorization = "";
 };
 /// Fills *out for a provider made by MakeExactJacobian; returns false for any other provider.
 bool GetExactSolveStats(const JacobianProvider& J, ExactSolveStats* out);
