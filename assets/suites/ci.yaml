@@ -12,7 +12,11 @@ episodes:
   - {scenario: T2.1.yaml}
   - {scenario: T2.2.yaml}
   - {scenario: T2.3.yaml}
-  - {scenario: T2.4.yaml}
+  # T2.4: the regrasp restarts tracking from rest, so s* and s come from two tracker runs and the
+  # lattice RMSE floor is both tracking errors combined (seed 2: 3.5-3.9 mm over the last 3 s,
+  # true 4.0 mm: stalled under 3.5 mm). 4 mm sits above that floor with the true RMSE under the
+  # 5 mm gate (measured seeds 1-3: 4.6 / 4.3 / 4.2 mm); 4.5 mm was too loose (seed 1: 5.3 mm, 89 %).
+  - {scenario: T2.4.yaml, set: ["stop.threshold=0.004"]}
   - {scenario: T2.5.yaml}
   - {scenario: T2.6.yaml}
   - {scenario: T3.1.yaml}

@@ -235,7 +235,16 @@ class Runner {
     lo.weights = s_.lattice.weights == "cotangent" ? lattice::EdgeWeights::kCotangent : lattice::EdgeWeights::kUniform;
     lo.prune_empty_cells = s_.lattice.prune_empty_cells;
     model_.emplace(lattice::LatticeModel::Build(p_u_, lo));
-    tracker_.emplace(*model_, tracking::TrackerOptions{}, Isometry3::Identity());
+    tracking::TrackerOptions to;
+    // Linear objects: the surface data leave the slide along the axis unobservable, and one
+    // match-then-fit round per frame (the paper) lets the lattice stretch in the middle and
+    // compress at the ends while the Bullet rope stays inextensible (T1.2 seed 3, ci settings:
+    // tracked segment lengths 0.8-1.12 x rest, 12 mm tracking RMSE, 11.7 mm of it tangential;
+    // the servo then chased the slip and stalled at 46 mm true RMSE). Re-matching from the
+    // deformed shape (3 rounds) halved the slip there and the episode converged (8.0 mm true,
+    // 94 % reduction); other objects keep the paper's single round.
+    if (s_.object.kind == "rope" || s_.object.kind == "string") to.correspondence_rounds = eo_.linear_correspondence_rounds;
+    tracker_.emplace(*model_, to, Isometry3::Identity());
 
     // Camera: D435 noise scaled by noise.scale.
     render::DepthCameraConfig cc;
@@ -702,6 +711,9 @@ class Runner {
 }  // namespace
 
 nlohmann::json RunEpisode(const Scenario& scenario, const std::string& dir, const EpisodeOptions& options) {
+  if (options.linear_correspondence_rounds < 1)
+    throw std::invalid_argument(fmt::format("linear_correspondence_rounds = {}: must be >= 1",
+                                            options.linear_correspondence_rounds));
   if (!(options.max_wall_seconds >= 0))
     throw std::invalid_argument(fmt::format("max_wall_seconds = {}: must be >= 0 (0 = no cap)", options.max_wall_seconds));
   Scenario s = scenario;

@@ -63,6 +63,10 @@ struct EpisodeOptions {
   /// Called at every servo frame before the controller step (e.g. `softbench jacobians`).
   /// Its cost is not counted in the servo timings. Exceptions end the episode (status error).
   ServoProbe servo_probe;
+  /// Correspondence rounds per tracking frame (TrackerOptions::correspondence_rounds) for
+  /// linear objects (object.kind rope / string), >= 1; other kinds use the paper's 1. Default 3:
+  /// one round lets the tracked rope slide along its axis (see episode.cpp); 1 is the ablation.
+  int linear_correspondence_rounds = 3;
 };
 
 /// Never throws for numerical outcomes (they become the status); throws std::invalid_argument
