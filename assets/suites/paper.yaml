@@ -1,18 +1,21 @@
 name: paper
 description: "Every task at full length, 3 seeds"
 seeds: [1, 2, 3]
-set: []
+# As in ci: the lattice-RMSE threshold sits below the 5 mm true-RMSE gate (the scenarios' own
+# 5 mm thresholds stop with the true RMSE at ~5 mm, a coin flip on the gate); rope tasks keep
+# their tracking-floor 8 mm, T2.4 4 mm (two-tracker floor after the regrasp, see ci.yaml).
+set: ["stop.threshold=0.0035"]
 # Gate: the status must be converged and the final true shape RMSE <= 5 mm or reduced by >= 90 %.
 gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9}
 timeout: 1800
 episodes:
-  - {scenario: T1.1.yaml}
-  - {scenario: T1.2.yaml}
-  - {scenario: T1.3.yaml}
+  - {scenario: T1.1.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
+  - {scenario: T1.2.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
+  - {scenario: T1.3.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
   - {scenario: T2.1.yaml}
   - {scenario: T2.2.yaml}
   - {scenario: T2.3.yaml}
-  - {scenario: T2.4.yaml}
+  - {scenario: T2.4.yaml, set: ["stop.threshold=0.004"]}  # two-tracker floor (ci.yaml)
   - {scenario: T2.5.yaml}
   - {scenario: T2.6.yaml}
   - {scenario: T3.1.yaml}
