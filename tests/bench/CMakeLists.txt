@@ -79,3 +79,9 @@ target_compile_definitions(test_bad_input PRIVATE SOFTBENCH_ASSETS_DIR="${PROJEC
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
   softbench_add_test(test_runtime_faults SOURCES test_runtime_faults.cpp LIBS softbench::bench)
 endif()
+
+# Issue 6 acceptance regression (acc): T1.2 seed 3 rope slip, default vs 1 correspondence round.
+if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
+  softbench_add_test(test_rope_slip SOURCES test_rope_slip.cpp LIBS softbench::bench)
+  target_compile_definitions(test_rope_slip PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+endif()
