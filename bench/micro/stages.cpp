@@ -198,6 +198,27 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
                   }),
                   ""});
   out->back().note = std::to_string(n_a) + " of " + std::to_string(n_v) + " visible matched";
+  // The nearest-neighbour index on the correspondence workload (build over the cloud and over
+  // the visible points, every visible point -> cloud, every cloud point -> visible): the grid
+  // (PointKdTree::Nearest) against nanoflann's k-d tree (KNearest with k = 1), same answers.
+  {
+    Points pv(3, n_v);
+    for (int a = 0; a < n_v; ++a) pv.col(a) = p_prev.col(vis[a]);
+    PointKdTree ic, iv;
+    long sum = 0;
+    for (int mode = 0; mode < 2; ++mode) {
+      out->push_back({mode == 0 ? "nn_grid" : "nn_kdtree", Measure(reps, [&] {
+                        ic.Build(d_f, n_f);
+                        iv.Build(pv, n_v);
+                        int j;
+                        double d2;
+                        for (int a = 0; a < n_v; ++a) sum += mode == 0 ? ic.Nearest(pv.col(a)) : (ic.KNearest(pv.col(a), 1, &j, &d2), j);
+                        for (int k = 0; k < n_f; ++k) sum += mode == 0 ? iv.Nearest(d_f.col(k)) : (iv.KNearest(d_f.col(k), 1, &j, &d2), j);
+                      }),
+                      std::to_string(n_v + n_f) + " queries"});
+    }
+    if (sum < 0) throw std::runtime_error("perf: negative index");  // keeps the queries alive
+  }
   // 5. ARAP flip-flop with the gripped nodes known (the tracker's deformation step).
   LatticeFitter fitter(m, to.fit);
   std::vector<int> known;

@@ -45,26 +45,46 @@ Mat3 PolarNewton(const Mat3& F) {
 }
 
 // Refines R towards the rotation maximising f(R) = tr(Rᵀ F) by Newton steps on SO(3),
-// R <- exp([θ]×) R. With M = F Rᵀ: gradient v = (M₃₂ − M₂₃, M₁₃ − M₃₁, M₂₁ − M₁₂), Hessian
+// R <- C(θ) R. With M = F Rᵀ: gradient v = (M₃₂ − M₂₃, M₁₃ − M₃₁, M₂₁ − M₁₂), Hessian
 // −(tr M · I − sym M), so θ = (tr M · I − sym M)⁻¹ v; quadratic convergence from a warm
 // start. f has a single local maximum on SO(3) (its other critical points are saddles or
 // the minimum, where the Hessian is not definite), so a definite Hessian on every step
 // means the iteration climbs to the same rotation the SVD gives. Returns false (R
 // unspecified) when the start is too far: the caller then takes the cold polar.
+// The step is mapped to SO(3) by the Cayley transform C(θ) (exactly orthogonal, equal to
+// exp([θ]×) up to O(θ³), so convergence stays quadratic) and the 3×3 system is solved by an
+// unrolled Cholesky: no trigonometry, no library calls in the per-node hot loop.
 bool RefineRotation(const Mat3& F, Mat3* R) {
   for (int it = 0; it < 8; ++it) {
     const Mat3 M = F * R->transpose();
-    const Vec3 v(M(2, 1) - M(1, 2), M(0, 2) - M(2, 0), M(1, 0) - M(0, 1));
-    Mat3 H = -0.5 * (M + M.transpose());
-    H.diagonal().array() += M.trace();
-    const Eigen::LLT<Mat3> llt(H);
-    if (llt.info() != Eigen::Success) return false;
-    const Vec3 th = llt.solve(v);
-    const double a = th.norm();
-    if (!(a < 0.5)) return false;  // beyond where one Newton step is trustworthy (also NaN)
-    if (a > 0) *R = Eigen::AngleAxisd(a, th / a).toRotationMatrix() * *R;
-    // Quadratic convergence: the remaining error is O(a²) < 1e-14 rad.
-    if (a < 1e-7) return true;
+    const double v0 = M(2, 1) - M(1, 2), v1 = M(0, 2) - M(2, 0), v2 = M(1, 0) - M(0, 1);
+    const double tr = M.trace();
+    // H = tr M · I − sym M, Cholesky H = L Lᵀ; not positive definite: too far from the maximum.
+    const double h00 = tr - M(0, 0), h11 = tr - M(1, 1), h22 = tr - M(2, 2);
+    const double h10 = -0.5 * (M(1, 0) + M(0, 1)), h20 = -0.5 * (M(2, 0) + M(0, 2)), h21 = -0.5 * (M(2, 1) + M(1, 2));
+    if (!(h00 > 0)) return false;
+    const double l00 = std::sqrt(h00), l10 = h10 / l00, l20 = h20 / l00;
+    const double d11 = h11 - l10 * l10;
+    if (!(d11 > 0)) return false;
+    const double l11 = std::sqrt(d11), l21 = (h21 - l20 * l10) / l11;
+    const double d22 = h22 - l20 * l20 - l21 * l21;
+    if (!(d22 > 0)) return false;
+    const double l22 = std::sqrt(d22);
+    const double y0 = v0 / l00, y1 = (v1 - l10 * y0) / l11, y2 = (v2 - l20 * y0 - l21 * y1) / l22;
+    const double t2 = y2 / l22, t1 = (y1 - l21 * t2) / l11, t0 = (y0 - l10 * t1 - l20 * t2) / l00;
+    const double a2 = t0 * t0 + t1 * t1 + t2 * t2;
+    if (!(a2 < 0.25)) return false;  // |θ| >= 0.5: beyond where one Newton step is trustworthy (also NaN)
+    if (a2 > 0) {
+      // Cayley: C = I + 2/(1 + |u|²) ([u]× + [u]×²), u = θ/2.
+      const Vec3 u(0.5 * t0, 0.5 * t1, 0.5 * t2);
+      const Mat3 K = Skew(u);
+      const Mat3 C = Mat3::Identity() + (2.0 / (1.0 + u.squaredNorm())) * (K + K * K);
+      *R = C * *R;
+    }
+    // Quadratic convergence: after a step of |θ| < 1e-5 rad the remaining error is O(|θ|²)
+    // ~ 1e-10 rad, far below what the fit can see (an edge of a few cm moves by < 1e-11 m);
+    // stopping here saves the confirming iteration on most nodes.
+    if (a2 < 1e-10) return true;
   }
   return false;
 }
@@ -117,6 +137,8 @@ void LatticeFitOptions::Validate(const std::string& prefix) const {
   if (!(data_weight > 0) || !std::isfinite(data_weight))
     InvalidArgument(prefix + ".data_weight", data_weight, "must be finite and > 0");
   if (max_iterations < 1) InvalidArgument(prefix + ".max_iterations", max_iterations, "must be >= 1");
+  if (anderson_depth < 0 || anderson_depth > 20)
+    InvalidArgument(prefix + ".anderson_depth", anderson_depth, "must be in [0, 20] (0 = off)");
   if (!(tolerance > 0) || !std::isfinite(tolerance)) InvalidArgument(prefix + ".tolerance", tolerance, "must be finite and > 0 [m]");
   if (!(energy_tolerance >= 0) || !std::isfinite(energy_tolerance))
     InvalidArgument(prefix + ".energy_tolerance", energy_tolerance, "must be finite and >= 0 (0 = off)");
@@ -171,6 +193,9 @@ LatticeFitter::LatticeFitter(const lattice::LatticeModel& model, const LatticeFi
       rest_edge_.col(e) = 0.5 * w[e] * (su.col(i) - su.col(idx[e]));
       rest_sq_[i] += 0.5 * w[e] * (su.col(i) - su.col(idx[e])).squaredNorm();
     }
+  rest_edge_sum_.setZero(3, nl);
+  for (int i = 0; i < nl; ++i)
+    for (int e = off[i]; e < off[i + 1]; ++e) rest_edge_sum_.col(i) += rest_edge_.col(e);
   // Connected components of the neighbour graph (BFS).
   component_.assign(nl, -1);
   std::vector<int> queue;
@@ -367,18 +392,29 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   const bool warm = options_.warm_rotations && static_cast<int>(R->size()) == nl;
   if (warm)  // one Newton–Schulz step keeps the carried-over rotations orthonormal
     for (Mat3& Ri : *R) Ri = 0.5 * Ri * (3.0 * Mat3::Identity() - Ri.transpose() * Ri);
-  double E = Rotations(s_new_, warm, R) + DataEnergy(matched, targets, s_new_);
+  // The data energy is only needed per iteration for the relative-energy stop and the
+  // Anderson safeguard; otherwise once, for the reported E at the returned s.
+  const int depth = sym ? options_.anderson_depth : 0;  // the paper system has no energy to guard
+  const bool energy_stop = options_.energy_tolerance > 0;
+  const bool need_e = energy_stop || depth > 0;
+  const bool warm_it = options_.fast_rotations && options_.warm_rotations;
+  double E = Rotations(s_new_, warm, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);
+  if (depth > 0) {
+    aa_dg_.resize(3 * nf, depth);
+    aa_df_.resize(3 * nf, depth);
+    aa_g_.resize(3 * nf);
+    aa_f_.resize(3 * nf);
+  }
+  int hist = 0, slot = 0;
   res.status = FitStatus::kNotConverged;
   for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
     for (int a = 0; a < nf; ++a) {
       const int i = free_[a];
       // b_i = Σ_j (w_ij/2)(γ_i R_i + γ_j R_j) e^u_ij (symmetric), γ_i Σ_j (w_ij/2)(R_i + R_j) e^u_ij (paper).
-      Vec3 own = Vec3::Zero(), nb = Vec3::Zero();
-      for (int e = off[i]; e < off[i + 1]; ++e) {
-        own += rest_edge_.col(e);
-        nb.noalias() += (sym ? gamma_[idx[e]] : 1.0) * ((*R)[idx[e]] * rest_edge_.col(e));
-      }
-      const Vec3 bi = sym ? Vec3(gamma_[i] * ((*R)[i] * own) + nb) : Vec3(gamma_[i] * ((*R)[i] * own + nb));
+      Vec3 nb = Vec3::Zero();
+      for (int e = off[i]; e < off[i + 1]; ++e) nb.noalias() += (sym ? gamma_[idx[e]] : 1.0) * ((*R)[idx[e]] * rest_edge_.col(e));
+      const Vec3 own = (*R)[i] * rest_edge_sum_.col(i);
+      const Vec3 bi = sym ? Vec3(gamma_[i] * own + nb) : Vec3(gamma_[i] * (own + nb));
       rhs_.row(a) = (bi + data_rhs_.col(i)).transpose() + rhs_known_.row(a);
     }
     if (!solver_->Solve(rhs_, &x_)) {
@@ -386,27 +422,55 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
       res.iterate_ms = MsSince(t1);
       return res;  // *s untouched except for the known columns (finite, given)
     }
+    // x_ = g(s): the plain flip-flop step; its length is the fixed-point residual.
     double change2 = 0.0;
-    for (int a = 0; a < nf; ++a) {
-      const Vec3 p = x_.row(a).transpose();
-      change2 = std::max(change2, (p - s_new_.col(free_[a])).squaredNorm());
-      s_new_.col(free_[a]) = p;
-    }
-    const double E_prev = E;
-    E = Rotations(s_new_, options_.fast_rotations && options_.warm_rotations, R) + DataEnergy(matched, targets, s_new_);
+    for (int a = 0; a < nf; ++a) change2 = std::max(change2, (x_.row(a).transpose() - s_new_.col(free_[a])).squaredNorm());
     res.iterations = it + 1;
     res.last_change = std::sqrt(change2);
-    if (res.last_change < options_.tolerance) {
+    const bool small = res.last_change < options_.tolerance;
+    const double E_prev = E;
+    bool accelerated = false;
+    if (depth > 0 && !small) {
+      // Anderson acceleration (type II, Walker & Ni 2011; for local-global ARAP: Peng et al.
+      // 2018): s' = g_k − ΔG θ with θ minimising ‖f_k − ΔF θ‖, f = g(s) − s, over the last
+      // `depth` differences. Guarded by the energy: a step that does not lower E is replaced
+      // by the plain step (which never raises it) and the history restarts.
+      for (int a = 0; a < nf; ++a)
+        for (int d = 0; d < 3; ++d) {
+          const double g = x_(a, d), f = g - s_new_(d, free_[a]);
+          if (it > 0) aa_dg_(3 * a + d, slot) = g - aa_g_(3 * a + d), aa_df_(3 * a + d, slot) = f - aa_f_(3 * a + d);
+          aa_g_(3 * a + d) = g, aa_f_(3 * a + d) = f;
+        }
+      if (it > 0) hist = std::min(hist + 1, depth), slot = (slot + 1) % depth;
+      if (hist > 0) {
+        const auto dF = aa_df_.leftCols(hist), dG = aa_dg_.leftCols(hist);
+        Eigen::MatrixXd M = dF.transpose() * dF;
+        M.diagonal().array() += 1e-10 * (M.trace() / hist + 1e-300);
+        const Eigen::VectorXd th = M.ldlt().solve(dF.transpose() * aa_f_);
+        if (th.allFinite()) {
+          const Eigen::VectorXd xs = aa_g_ - dG * th;
+          for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = xs.segment<3>(3 * a);
+          E = Rotations(s_new_, warm_it, R) + DataEnergy(matched, targets, s_new_);
+          accelerated = E < E_prev;
+          if (!accelerated) hist = 0, slot = 0;
+        }
+      }
+    }
+    if (!accelerated) {
+      for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = x_.row(a).transpose();
+      E = Rotations(s_new_, warm_it, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);
+    }
+    if (small) {
       res.status = FitStatus::kConverged;
       break;
     }
-    if (options_.energy_tolerance > 0 && E_prev - E <= options_.energy_tolerance * E_prev) {
+    if (energy_stop && E_prev - E <= options_.energy_tolerance * E_prev) {
       res.status = FitStatus::kConverged;
       res.energy_stop = true;
       break;
     }
   }
-  res.energy = E;
+  res.energy = need_e ? E : E + DataEnergy(matched, targets, s_new_);
   if (nf == 0) res.status = FitStatus::kConverged;
   *s = s_new_;
   res.iterate_ms = MsSince(t1);

@@ -457,3 +457,40 @@ TEST_CASE("Lattice fit: the relative-energy stop ends early near the fixed point
   bad.energy_tolerance = -1;
   CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("fit.energy_tolerance = -1"));
 }
+
+TEST_CASE("Lattice fit: Anderson acceleration reaches the plain fixed point in fewer iterations", "[tracking][fit]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    DYNAMIC_SECTION(f.name) {
+      const FitCase c = MakeFitCase(f);
+      auto run = [&](int depth, TrackingSystem sys, Points* s) {
+        LatticeFitOptions o;
+        o.system = sys;
+        o.anderson_depth = depth;
+        o.tolerance = 1e-10;
+        o.max_iterations = 3000;
+        LatticeFitter fitter(c.m, o);
+        *s = c.m.RestNodes();
+        lattice::Rotations R;
+        return fitter.Fit(c.matched, c.targets, Points(3, 0), s, &R);
+      };
+      Points s_plain, s_aa, s_paper0, s_paper5;
+      const LatticeFitResult plain = run(0, TrackingSystem::kSymmetric, &s_plain);
+      const LatticeFitResult aa = run(5, TrackingSystem::kSymmetric, &s_aa);
+      INFO("iterations plain " << plain.iterations << " anderson " << aa.iterations);
+      REQUIRE(plain.status == FitStatus::kConverged);
+      REQUIRE(aa.status == FitStatus::kConverged);
+      // Negative control: the plain flip-flop needs more than the default cap (10) here.
+      CHECK(plain.iterations > 10);
+      CHECK(aa.iterations < plain.iterations);
+      CHECK((s_aa - s_plain).cwiseAbs().maxCoeff() < 1e-7);
+      CHECK(aa.energy == Approx(plain.energy).epsilon(1e-8));
+      // The paper system has no energy to guard the extrapolation: the option is ignored.
+      run(0, TrackingSystem::kPaper, &s_paper0);
+      run(5, TrackingSystem::kPaper, &s_paper5);
+      CHECK((s_paper0 - s_paper5).cwiseAbs().maxCoeff() == 0.0);
+    }
+  }
+  LatticeFitOptions bad;
+  bad.anderson_depth = 21;
+  CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("fit.anderson_depth = 21"));
+}

@@ -48,7 +48,14 @@ struct LatticeFitOptions {
   double gamma_matched = 0.1;  ///< Γ at nodes of tets holding matched points (paper: 0.1) [-]
   double gamma_other = 1.0;    ///< Γ elsewhere (paper: 1) [-]
   double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
-  int max_iterations = 10;     ///< flip-flop cap (paper: converges in 5–8)
+  /// Flip-flop cap (paper: converges in 5–8; here the 1e-5 m tolerance is reached in
+  /// 15–60, so the cap is what stops it, status kNotConverged). Frames are warm-started from
+  /// the previous one. Measured 5 instead of 10 (ARAP 0.79 -> 0.47 ms per frame on T2.1):
+  /// tracking RMSE unchanged (T2.1 3.96 -> 3.95 mm, T1.2 3.44 -> 3.56 mm, engine ground
+  /// truth rope/paper/foam 2.80/1.69/3.30 -> 2.66/1.66/3.32 mm), but the recovery from a
+  /// 3 cm + 10° start offset slowed (rope/sheet/volume 19.2/10.4/5.5 mm after 15 frames,
+  /// failing its regression bound), so the default stays 10.
+  int max_iterations = 10;
   double tolerance = 1e-5;     ///< converged when max_i ‖Δs_i‖ < tolerance [m]
   /// Also converged when an iteration lowers the fit energy E (the symmetric system's
   /// objective, see above; also evaluated for kPaper) by less than this fraction of E [-].
@@ -66,6 +73,14 @@ struct LatticeFitOptions {
   /// the cold polar when the start is too far (Newton's Hessian not definite). Converges to
   /// the same maximiser of tr(Rᵀ F_i) to ~1e-12.
   bool warm_rotations = true;
+  /// Anderson acceleration of the flip-flop (symmetric system only; ignored for kPaper):
+  /// extrapolate from the last `anderson_depth` iterates, energy-guarded (a step that does
+  /// not lower E falls back to the plain one). 0 = off. Same fixed point in fewer iterations
+  /// (micro sheet frame: converged in 8 instead of > 10; fixtures 14–23 instead of 30–62).
+  /// Off by default: at a cap of 10 it cost as much per frame as it saved (T2.1: ARAP 0.80
+  /// vs 0.79 ms, tracking RMSE 3.93 vs 3.96 mm), at a cap of 5 it gained nothing, and on the
+  /// synthetic rope with known nodes + ICP (20 iterations) it tracked worse (7.2 vs 3.2 mm).
+  int anderson_depth = 0;
   void Validate(const std::string& prefix = "fit") const;
 };
 
@@ -132,6 +147,9 @@ class LatticeFitter {
   std::vector<char> tet_matched_, anchored_;
   Points data_rhs_, b_, s_new_;
   Points rest_edge_;            // per CSR edge e = (i, j): (w_ij / 2) (s^u_i − s^u_j)
+  Points rest_edge_sum_;        // per node: Σ_e rest_edge_ (the R_i-rotated part of b_i)
+  Eigen::MatrixXd aa_dg_, aa_df_;  // Anderson history: differences of g(s) and of f = g(s) − s
+  Eigen::VectorXd aa_g_, aa_f_;    // the last g(s) and f, free nodes flattened (x, y, z per node)
   std::vector<double> rest_sq_;  // per node: Σ_j (w_ij / 2) ‖s^u_i − s^u_j‖²
   Eigen::MatrixXd rhs_, x_, rhs_known_;
 };
