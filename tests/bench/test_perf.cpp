@@ -3,7 +3,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <set>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "softbench/bench/perf.h"
 
@@ -44,9 +46,12 @@ TEST_CASE("RunStages times every stage on the synthetic sheet", "[perf]") {
     CHECK(r.t.reps == 1);
     if (r.stage.rfind("jacobian_", 0) == 0) CHECK(r.note.empty());  // status ok
   }
-  for (const char* s : {"filter", "icp", "correspondences", "arap", "tracking", "control", "servo_step"}) CHECK(names.count(s));
+  // nn_grid / nn_kdtree: the same nearest-neighbour workload on the grid and on nanoflann.
+  const std::vector<std::string> stages = {"filter",  "icp",       "correspondences", "nn_grid", "nn_kdtree",
+                                           "arap",    "tracking",  "control",         "servo_step"};
+  for (const auto& s : stages) CHECK(names.count(s));
   for (const auto& j : StageJacobianNames()) CHECK(names.count("jacobian_" + j));
-  CHECK(rows.size() == 7 + StageJacobianNames().size());
+  CHECK(rows.size() == stages.size() + StageJacobianNames().size());
   // The tracker saw the sheet: the filter kept points and the frame was tracked.
   for (const auto& r : rows) {
     if (r.stage == "filter") CHECK(r.note.find("0 of") != 0);
