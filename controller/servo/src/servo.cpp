@@ -101,8 +101,12 @@ ServoResult ShapeServo::Step(const ServoInput& in) {
   ji.s = in.s;
   ji.R = in.R;
   ji.X_WG = in.X_WG;
-  const bool recompute =
-      steps_++ % opt_.jacobian_every == 0 || last_J_.J_sp.size() == 0 || last_J_.status != JacobianStatus::kOk;
+  // A singular or non-finite Jacobian is retried on the next frame; a kNotConverged one (its
+  // matrix is filled: an iteration cap or, for the bench's "sim", a settle that did not meet its
+  // tolerance) is used like an ok one until the next scheduled update — retrying it every frame
+  // made "sim" episodes on slowly settling objects run for hours.
+  const bool retry = last_J_.status == JacobianStatus::kSingular || last_J_.status == JacobianStatus::kNonFinite;
+  const bool recompute = steps_++ % opt_.jacobian_every == 0 || last_J_.J_sp.size() == 0 || retry;
   if (recompute) last_J_ = jac_->Compute(ji);
   const JacobianResult& J = last_J_;
   res.jacobian_status = J.status;

@@ -257,3 +257,37 @@ TEST_CASE("ShapeServo jacobian_every reuses J_sp between recomputations and stil
   so.jacobian_every = 0;
   CHECK_THROWS_WITH(so.Validate(), Catch::Contains("servo.jacobian_every = 0"));
 }
+
+TEST_CASE("ShapeServo retries only singular / non-finite Jacobians every frame, not unconverged ones",
+          "[control]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const NodePartition p = MakePartition(m, sc.gripped, {}, true);
+  const Equilibrium goal = MakeEquilibrium(m, sc, Deform::kBent, 0.3);
+  const Points s = m.RestNodes();
+  auto calls_for = [&](JacobianStatus status) {
+    int calls = 0;
+    auto fn = [&](const JacobianInput&) {
+      ++calls;
+      JacobianResult r;
+      r.status = status;
+      r.J_sp = Eigen::MatrixXd::Identity(3 * static_cast<int>(p.servoed.size()), 6 * p.NumGrippers());
+      return r;
+    };
+    ServoOptions so;
+    so.jacobian_every = 5;
+    ShapeServo servo(m, p, so, MakeFunctionJacobian("fake", fn));
+    ServoInput si;
+    si.s = &s;
+    si.X_WG = sc.X_WG;
+    si.target = &goal.s;
+    for (int k = 0; k < 10; ++k) {
+      si.time = k / 30.0;
+      servo.Step(si);
+    }
+    return calls;
+  };
+  CHECK(calls_for(JacobianStatus::kOk) == 2);
+  CHECK(calls_for(JacobianStatus::kNotConverged) == 2);  // used until the next scheduled update
+  CHECK(calls_for(JacobianStatus::kSingular) == 10);     // negative control: retried every frame
+}
