@@ -12,8 +12,12 @@ using namespace sb::bench;
 
 namespace {
 
-bool BitIdentical(const Points& a, const Points& b) {
-  return a.cols() == b.cols() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+// A template, not `const Points&`: a MatrixXd J_sp converted to a 3xN Points compared only
+// its first 3N entries (and trips Eigen's size assertion in the asan build).
+template <class M>
+bool BitIdentical(const M& a, const M& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
 }
 
 // A coarse paper cantilever held at its x-min edge by one gripper, settled: soft enough that
