@@ -11,24 +11,6 @@ file(MAKE_DIRECTORY ${OUT})
 include(${CMAKE_CURRENT_LIST_DIR}/sweep_common.cmake)
 set(timing_columns "^(fps_.*|wall_seconds)$")
 
-function(count_cells dir finished temps)
-  file(GLOB done LIST_DIRECTORIES false ${dir}/*/summary.json)
-  set(n 0)
-  foreach(f IN LISTS done)
-    if(NOT f MATCHES "\\.tmp-")
-      file(READ ${f} s)
-      string(JSON status ERROR_VARIABLE err GET "${s}" status)
-      if(err)
-        message(FATAL_ERROR "${f} is not a complete summary: ${err}")
-      endif()
-      math(EXPR n "${n} + 1")
-    endif()
-  endforeach()
-  file(GLOB tmp LIST_DIRECTORIES true ${dir}/*.tmp-*)
-  list(LENGTH tmp t)
-  set(${finished} ${n} PARENT_SCOPE)
-  set(${temps} ${t} PARENT_SCOPE)
-endfunction()
 
 # Half-written files: WriteFileAtomic's temp files (<file>.tmp.<pid>) outside cell temp folders.
 function(expect_no_partial_files dir)
@@ -39,19 +21,10 @@ function(expect_no_partial_files dir)
   endif()
 endfunction()
 
-# Starts the suite in the background, waits until an episode folder holds summary.json, sends SIG.
+# Starts the suite in the background and sends SIG after its first finished episode.
 function(interrupt sig dir rc_var)
-  execute_process(COMMAND sh -c "\"${SOFTBENCH}\" suite \"${SUITE}\" --out \"${dir}\" --jobs 1 --no-plots --no-figures 2>\"${dir}.log\" &
-pid=$!
-i=0
-while [ $i -lt 1200 ]; do
-  for f in \"${dir}\"/*/summary.json; do
-    case \"$f\" in *.tmp-*|*'*'*) ;; *) kill -${sig} $pid; wait $pid; echo $?; exit 0;; esac
-  done
-  i=$((i+1)); sleep 0.1
-done
-kill -9 $pid; echo timeout"
-                  OUTPUT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE)
+  interrupt_after_first_cell("\"${SOFTBENCH}\" suite \"${SUITE}\" --out \"${dir}\" --jobs 1 --no-plots --no-figures"
+                             ${sig} ${dir} rc)
   set(${rc_var} "${rc}" PARENT_SCOPE)
 endfunction()
 

@@ -75,3 +75,42 @@ function(json_without file var)
   endforeach()
   set(${var} "${s}" PARENT_SCOPE)
 endfunction()
+
+# Finished cells under dir (dir/*/summary.json outside temp folders; each must parse and name a
+# status) and leftover temp folders (dir/*.tmp-*).
+function(count_cells dir finished temps)
+  file(GLOB done LIST_DIRECTORIES false ${dir}/*/summary.json)
+  set(n 0)
+  foreach(f IN LISTS done)
+    if(NOT f MATCHES "\\.tmp-")
+      file(READ ${f} s)
+      string(JSON status ERROR_VARIABLE err GET "${s}" status)
+      if(err)
+        message(FATAL_ERROR "${f} is not a complete summary: ${err}")
+      endif()
+      math(EXPR n "${n} + 1")
+    endif()
+  endforeach()
+  file(GLOB tmp LIST_DIRECTORIES true ${dir}/*.tmp-*)
+  list(LENGTH tmp t)
+  set(${finished} ${n} PARENT_SCOPE)
+  set(${temps} ${t} PARENT_SCOPE)
+endfunction()
+
+# Runs the shell command `cmd` (a softbench suite or sweep writing its cells under `dir`) in the
+# background, waits until a cell folder holds summary.json, then sends SIG to it. rc_var: its
+# exit code, or "timeout" (killed after 120 s without a finished cell).
+function(interrupt_after_first_cell cmd sig dir rc_var)
+  execute_process(COMMAND sh -c "${cmd} 2>\"${dir}.log\" &
+pid=$!
+i=0
+while [ $i -lt 1200 ]; do
+  for f in \"${dir}\"/*/summary.json; do
+    case \"$f\" in *.tmp-*|*'*'*) ;; *) kill -${sig} $pid; wait $pid; echo $?; exit 0;; esac
+  done
+  i=$((i+1)); sleep 0.1
+done
+kill -9 $pid; echo timeout"
+                  OUTPUT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(${rc_var} "${rc}" PARENT_SCOPE)
+endfunction()

@@ -6,32 +6,10 @@ cmake_policy(SET CMP0007 NEW)
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 include(${CMAKE_CURRENT_LIST_DIR}/sweep_common.cmake)
-function(count_cells dir finished temps)
-  file(GLOB done LIST_DIRECTORIES false ${dir}/*/summary.json)
-  set(n 0)
-  foreach(f IN LISTS done)
-    if(NOT f MATCHES "\\.tmp-")
-      math(EXPR n "${n} + 1")
-    endif()
-  endforeach()
-  file(GLOB tmp LIST_DIRECTORIES true ${dir}/*.tmp-*)
-  list(LENGTH tmp t)
-  set(${finished} ${n} PARENT_SCOPE)
-  set(${temps} ${t} PARENT_SCOPE)
-endfunction()
-# Starts the sweep in the background, waits until a cell folder holds summary.json, sends SIG.
+# Starts the sweep in the background and sends SIG after its first finished cell.
 function(interrupt sig dir extra rc_var)
-  execute_process(COMMAND sh -c "\"${SOFTBENCH}\" sweep \"${SWEEP}\" --out \"${dir}\" --jobs 1 --no-plots ${extra} 2>\"${dir}.log\" &
-pid=$!
-i=0
-while [ $i -lt 1200 ]; do
-  for f in \"${dir}\"/*/summary.json; do
-    case \"$f\" in *.tmp-*|*'*'*) ;; *) kill -${sig} $pid; wait $pid; echo $?; exit 0;; esac
-  done
-  i=$((i+1)); sleep 0.1
-done
-kill -9 $pid; echo timeout"
-                  OUTPUT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE)
+  interrupt_after_first_cell("\"${SOFTBENCH}\" sweep \"${SWEEP}\" --out \"${dir}\" --jobs 1 --no-plots ${extra}"
+                             ${sig} ${dir} rc)
   set(${rc_var} "${rc}" PARENT_SCOPE)
 endfunction()
 
