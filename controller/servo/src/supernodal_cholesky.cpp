@@ -90,6 +90,7 @@ void SupernodalCholesky::Analyze(const Eigen::SparseMatrix<double>& A, int relax
     P.rows.insert(P.rows.end(), below.begin(), below.end());
     P.L.setZero(static_cast<Eigen::Index>(P.rows.size()), P.cols);
   }
+  size_t update_size = 0;
   for (Panel& P : panels_) {
     const int m = static_cast<int>(P.rows.size()) - P.cols;
     const int* below = P.rows.data() + P.cols;
@@ -98,11 +99,13 @@ void SupernodalCholesky::Analyze(const Eigen::SparseMatrix<double>& A, int relax
       int c1 = c0;
       while (c1 < m && super_of[below[c1]] == t) ++c1;
       Panel::Target tg{t, c0, c1, {}};
+      update_size = std::max(update_size, static_cast<size_t>(m - c0) * static_cast<size_t>(c1 - c0));
       for (int r = c0; r < m; ++r) tg.pos.push_back(LocalRow(panels_[t].rows, below[r]));
       P.targets.push_back(std::move(tg));
       c0 = c1;
     }
   }
+  update_.assign(update_size, 0.0);  // no allocation in Factor()
   a_src_.clear();
   a_dst_.clear();
   for (int c = 0; c < A.outerSize(); ++c)
@@ -147,12 +150,13 @@ bool SupernodalCholesky::Factor(const Eigen::SparseMatrix<double>& A) {
     // (its columns are a contiguous run [c0, c1) of this panel's below-diagonal rows).
     for (const Panel::Target& tg : P.targets) {
       const int w = tg.c1 - tg.c0, h = m - tg.c0;
-      update_.noalias() = L21.bottomRows(h) * L21.middleRows(tg.c0, w).transpose();
+      Eigen::Map<Eigen::MatrixXd> U(update_.data(), h, w);
+      U.noalias() = L21.bottomRows(h) * L21.middleRows(tg.c0, w).transpose();
       Panel& T = panels_[tg.panel];
       const int ld = static_cast<int>(T.L.rows());
       for (int q = 0; q < w; ++q) {
         double* col = T.L.data() + static_cast<long>(P.rows[k + tg.c0 + q] - T.first) * ld;
-        const double* u = update_.data() + static_cast<long>(q) * h;
+        const double* u = U.data() + static_cast<long>(q) * h;
         for (int r = q; r < h; ++r) col[tg.pos[r]] -= u[r];
       }
     }

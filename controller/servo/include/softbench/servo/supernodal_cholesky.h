@@ -92,7 +92,7 @@ class SupernodalCholesky {
   std::vector<Panel> panels_;
   std::vector<int> a_src_;              // value index in A (lower triangle entries)
   std::vector<std::pair<int, int>> a_dst_;  // (panel, offset in its L)
-  mutable Eigen::MatrixXd update_;      // workspace: dense rank-k update of one panel
+  std::vector<double> update_;  // workspace for one target's update block, sized in Analyze()
 };
 
 }  // namespace sb::servo
