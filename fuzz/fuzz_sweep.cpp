@@ -11,8 +11,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size > 64 * 1024) return -1;
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const sb::bench::SweepSpec s = sb::bench::ParseSweep(text, "fuzz.yaml");
-    (void)sb::bench::MakePlan(s);
+    // Structure first; the full validation loads one scenario per cell (milliseconds each
+    // under ASan), so it runs only on small plans: a legal 10^4-cell sweep is slow by design,
+    // not a hang. The cell bound itself (kMaxSweepCells) is checked by the structural parse.
+    const sb::bench::SweepSpec s = sb::bench::ParseSweep(text, "fuzz.yaml", {}, false);
+    if (sb::bench::CountCells(s) > 64) return 0;
+    (void)sb::bench::MakePlan(sb::bench::ParseSweep(text, "fuzz.yaml"));
   } catch (const std::invalid_argument&) {
   }
   return 0;

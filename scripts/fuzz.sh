@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (fuzz/) with clang in build-fuzz/ and runs each for a bounded time.
+# Builds the libFuzzer targets (fuzz/) with clang in build-fuzz/ and runs each.
 # Usage: scripts/fuzz.sh [seconds per target, default 60] [target ...]
 #        (targets: fuzz_scenario fuzz_suite fuzz_sweep; default all three)
-# Needs clang-14 + libclang-rt-14-dev (scripts/install-deps.sh installs them). scripts/test.sh
-# (CI) calls it with 20 s per target: 60 s of fuzzing in all.
-# Seeds: the shipped assets/scenarios and assets/suites plus fuzz/seeds/; new inputs go to
-# build-fuzz/corpus/<target>/ (kept between runs), crashes to build-fuzz/artifacts/<target>/.
-# Exit status: 0 = no crash, hang (-timeout), leak-free OOM (-rss_limit_mb) or sanitizer report.
+#   FUZZ_RUNS=N   deterministic mode (what CI uses): N inputs per target from libFuzzer seed
+#                 FUZZ_SEED (default 1), starting from the seeds alone (a fresh corpus in a
+#                 temporary folder), so the same commit fuzzes the same inputs on every machine
+#                 and a failure reproduces. The seconds argument is then only a safety cap.
+#   otherwise     exploratory mode: random libFuzzer seed, for the given seconds, corpus kept in
+#                 build-fuzz/corpus/<target>/ between runs.
+# Needs clang-14 + libclang-rt-14-dev (scripts/install-deps.sh installs them).
+# Seeds: the shipped assets plus fuzz/seeds/<kind>/ (including inputs of bugs fuzzing found:
+# they rerun first on every run). Crashes go to build-fuzz/artifacts/<target>/.
+# Exit status: 0 = no crash, hang (-timeout), OOM (-rss_limit_mb) or sanitizer report. On a
+# failure the last lines of the target's log are also saved to build-fuzz/failures.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-60}
@@ -26,23 +32,33 @@ fi
 cmake --build $B -j2 --target "${TARGETS[@]}"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0
+rm -f $B/failures.txt
 status=0
 for t in "${TARGETS[@]}"; do
   case $t in
     fuzz_scenario) seeds=(assets/scenarios fuzz/seeds/scenario) ;;
     fuzz_suite) seeds=(assets/suites fuzz/seeds/suite) ;;
-    fuzz_sweep) seeds=(assets/sweeps) ;;
+    fuzz_sweep) seeds=(assets/sweeps fuzz/seeds/sweep) ;;
     *) echo "fuzz.sh: unknown target $t" >&2; exit 2 ;;
   esac
-  mkdir -p $B/corpus/$t $B/artifacts/$t
-  echo "fuzz.sh: $t for ${SECONDS_PER_TARGET} s"
-  if ! $B/fuzz/$t -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
+  mkdir -p $B/artifacts/$t
+  if [ -n "${FUZZ_RUNS:-}" ]; then
+    corpus=$(mktemp -d)
+    mode=(-seed="${FUZZ_SEED:-1}" -runs="$FUZZ_RUNS")
+    echo "fuzz.sh: $t, $FUZZ_RUNS inputs from seed ${FUZZ_SEED:-1} (cap ${SECONDS_PER_TARGET} s)"
+  else
+    corpus=$B/corpus/$t
+    mkdir -p "$corpus"
+    mode=()
+    echo "fuzz.sh: $t for ${SECONDS_PER_TARGET} s"
+  fi
+  if ! $B/fuzz/$t "${mode[@]}" -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
        -dict=fuzz/yaml.dict -artifact_prefix=$B/artifacts/$t/ -print_final_stats=1 \
-       $B/corpus/$t "${seeds[@]}" 2>$B/$t.log; then
+       "$corpus" "${seeds[@]}" 2>$B/$t.log; then
     status=1
-    echo "fuzz.sh: $t FAILED (see $B/$t.log and $B/artifacts/$t/)" >&2
-    tail -40 $B/$t.log >&2
+    { echo "fuzz.sh: $t FAILED (log $B/$t.log, input in $B/artifacts/$t/):"; tail -40 $B/$t.log; } | tee -a $B/failures.txt >&2
   fi
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb" $B/$t.log | sed "s/^/fuzz.sh: $t /"
+  [ -n "${FUZZ_RUNS:-}" ] && rm -rf "$corpus"
 done
 exit $status

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -276,10 +277,14 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
       axis_names.push_back(where + ".");
     }
   }
+  if (const size_t n = CountCells(s); n > kMaxSweepCells)
+    Fail(file, "parameters", n == SIZE_MAX ? std::string("(overflow)") : std::to_string(n) + " cells",
+         fmt::format("scenarios × values × seeds exceeds the limit of {} cells per sweep (split it)", kMaxSweepCells));
   if (validate_scenarios) {
     ValidateScenarios(s, axis_names, extra_set);
     // Then every cell's full combination (cross-field rules between swept keys).
     for (const auto& c : MakePlan(s, extra_set).cells) {
+      if (c.seed != s.seeds.front()) continue;  // seeds are the innermost loop: same overrides
       try {
         LoadScenario(c.scenario_path, ToOverrides(c.overrides));
       } catch (const std::invalid_argument& e) {
@@ -304,7 +309,19 @@ std::vector<std::string> ParameterKeys(const SweepSpec& spec) {
   return keys;
 }
 
+size_t CountCells(const SweepSpec& spec) {
+  size_t n = spec.scenarios.size();
+  auto mul = [&n](size_t k) { n = (k != 0 && n > SIZE_MAX / k) ? SIZE_MAX : n * k; };
+  for (const auto& a : spec.axes) mul(a.values.size());
+  mul(spec.seeds.size());
+  return n;
+}
+
 SweepPlan MakePlan(const SweepSpec& spec, const std::vector<std::string>& extra_set) {
+  if (const size_t n = CountCells(spec); n > kMaxSweepCells)
+    throw std::invalid_argument(fmt::format("sweep {}: {} cells exceed the limit of {} per sweep", spec.name,
+                                            n == SIZE_MAX ? std::string("(overflow)") : std::to_string(n),
+                                            kMaxSweepCells));
   SweepPlan plan;
   plan.name = spec.name;
   plan.description = spec.description;

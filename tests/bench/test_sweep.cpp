@@ -106,6 +106,32 @@ TEST_CASE("sweep file validation names file, key path and value", "[bench][sweep
   CHECK_NOTHROW(ParseSweep("{name: t, scenario: T2.1, zip: [{servo.gain: [1, 2], servo.ramp: [1, ~]}]}", kFile));
 }
 
+TEST_CASE("sweep size is bounded: a product beyond kMaxSweepCells is an error, not a hang", "[bench][sweep]") {
+  // Three lists of 50, 50 and 41 values: 102500 cells (> 100000) from ~1 kB of YAML.
+  auto list = [](int n) {
+    std::string t = "[";
+    for (int i = 0; i < n; ++i) t += (i ? ", " : "") + std::to_string(1 + i);
+    return t + "]";
+  };
+  const std::string big = "{name: t, scenario: T2.1, seeds: " + list(41) +
+                          ", parameters: {servo.gain: " + list(50) + ", servo.ramp: " + list(50) + "}}";
+  CHECK_THROWS_WITH(ParseSweep(big, kFile, {}, false), Catch::Contains("parameters = 102500 cells") &&
+                                                           Catch::Contains("limit of 100000"));
+  // Saturating count: no wrap-around to a small number.
+  SweepSpec huge;
+  huge.scenarios = {"a"};
+  huge.seeds = {1};
+  for (int a = 0; a < 8; ++a) huge.axes.push_back({{"k" + std::to_string(a)}, std::vector<std::vector<std::optional<std::string>>>(1000)});
+  CHECK(CountCells(huge) == SIZE_MAX);
+  CHECK_THROWS_WITH(MakePlan(huge), Catch::Contains("(overflow) cells exceed the limit"));
+  // Negative control: at the bound itself (50 x 50 x 40 = 100000) the plan is made.
+  const std::string at = "{name: t, scenario: T2.1, seeds: " + list(40) +
+                         ", parameters: {servo.gain: " + list(50) + ", servo.ramp: " + list(50) + "}}";
+  const SweepSpec ok = ParseSweep(at, kFile, {}, false);
+  CHECK(CountCells(ok) == kMaxSweepCells);
+  CHECK(MakePlan(ok).cells.size() == kMaxSweepCells);
+}
+
 TEST_CASE("cells: cartesian order, readable unique ids, overrides", "[bench][sweep]") {
   const SweepSpec s = ParseSweep(kTwoAxes, kFile, {}, false);
   const SweepPlan p = MakePlan(s, {"stop.duration=1"});

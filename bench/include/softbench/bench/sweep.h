@@ -79,6 +79,14 @@ SweepSpec LoadSweep(const std::string& file, const std::vector<std::string>& ext
 SweepSpec ParseSweep(const std::string& yaml_text, const std::string& file,
                      const std::vector<std::string>& extra_set = {}, bool validate_scenarios = true);
 
+/// Upper bound on the cells of one sweep (scenarios × Π axis lengths × seeds). Each cell is a
+/// whole episode (seconds to minutes), so a larger product is a mistake in the file; without
+/// the bound a few kB of YAML (three 300-value lists) enumerate ~10^7 cells and exhaust memory
+/// (found by fuzz_sweep). ParseSweep and MakePlan throw std::invalid_argument above it.
+inline constexpr size_t kMaxSweepCells = 100000;
+/// scenarios × Π axis lengths × seeds, saturating at SIZE_MAX instead of overflowing.
+size_t CountCells(const SweepSpec& spec);
+
 /// Swept keys, flattened over the axes.
 std::vector<std::string> ParameterKeys(const SweepSpec& spec);
 /// The product in cartesian order with deterministic, unique, file-name-safe ids.
