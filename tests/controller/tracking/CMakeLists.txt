@@ -15,3 +15,8 @@ if(TARGET softbench::sim AND TARGET softbench::render)
   softbench_add_test(test_tracking_ground_truth SOURCES test_tracking_ground_truth.cpp
                      LIBS softbench::tracking softbench::sim softbench::render)
 endif()
+# The representation floor on the same ground truth (least squares / ARAP fits of the true points).
+if(TARGET softbench::sim AND TARGET softbench::render)
+  softbench_add_test(test_tracking_floor SOURCES test_tracking_floor.cpp
+                     LIBS softbench::tracking softbench::sim softbench::render)
+endif()
