@@ -23,3 +23,14 @@ initial_path:
 servo: {action_mask: full, gain: 1.0, max_angular_speed: 0.6}
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 30, threshold: 0.005}
+# One intermediate target: the shape halfway (2.0 s, ~75 deg of roll) along the initial path,
+# servoed before s* (planner, as in S3 / paper section VII-E). Why: the initial shape is ~150 deg
+# of roll from s*, far outside the linearisation of the control law. Servoed directly (paper
+# suite, seed 1, HEAD e28f7c8) the exact-Jacobian law answered the 150 deg error mostly with yaw
+# and pitch (median |w_x|/|w| 0.57 per gripper), the sole twisted edge-on to the camera, tracking
+# drifted (5 -> 46 mm) and the episode stalled at 40 mm true RMSE; the Jacobian was well
+# conditioned throughout (sigma_min >= 0.03; |w| saturated at 0.6 rad/s, like the 0.65 rad/s open-loop legs that tracked fine). With the
+# halfway target each leg is a ~75 deg roll: |w_x|/|w| 0.98, tracking <= 9 mm, converged at
+# 7.1 s (true 69.7 -> 2.0 mm; seeds 2, 3: 2.0, 1.9 mm; ci settings seeds 1-3: 6.9 s, 2.1-2.4 mm). Several targets ([1, 2, 3] s) also converge, but each switch
+# restarts the 2 s gain ramp (9.9 s); the ci suite's 12 s servo cap needs the single one.
+planner: {mode: targets, targets: [2.0], switch_threshold: 0.015}

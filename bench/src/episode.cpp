@@ -626,7 +626,13 @@ class Runner {
       twists = res.twists;
       Frame(twists, &row);
       AddRow(&steps_, row);
-      if (eo_.verbose) std::cerr << fmt::format("t {:.2f} {}\n", time_, res.Report());
+      if (eo_.verbose) {
+        std::string tw;
+        for (const auto& t : twists)
+          tw += fmt::format(" | v {:+.3f} {:+.3f} {:+.3f} w {:+.3f} {:+.3f} {:+.3f}", t.v.x(), t.v.y(), t.v.z(), t.w.x(),
+                            t.w.y(), t.w.z());
+        std::cerr << fmt::format("t {:.2f} {} trk {:.1f} mm{}\n", time_, res.Report(), 1e3 * row.tracking_rmse, tw);
+      }
     }
     summary_["status"] = status;
     summary_["message"] = message;
