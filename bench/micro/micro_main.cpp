@@ -2,7 +2,7 @@
 // 424×240 depth camera (perf.h): crop + voxel filter, rigid ICP, two-way correspondences, the
 // ARAP flip-flop, the whole tracker frame, every Jacobian variant, the control law and the
 // servo step. Prints thread-CPU and wall medians; never judges them (no thresholds).
-//   softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--smoke]
+//   softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--servo-only] [--smoke]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,9 +26,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--reps")) opt.reps = next(), opt.reps_numeric = std::max(1, opt.reps / 10);
     else if (!std::strcmp(argv[a], "--no-numeric")) std::erase_if(opt.jacobians, [](const std::string& s) { return s.rfind("numeric", 0) == 0; });
     else if (!std::strcmp(argv[a], "--tracking-only")) opt.jacobians.clear(), opt.servo = false;
+    else if (!std::strcmp(argv[a], "--servo-only")) opt.tracking = false, opt.jacobians = {"exact", "exact_sp"};
     else if (!std::strcmp(argv[a], "--smoke")) spec.object_points = 200, spec.lattice = {5, 4, 2}, opt.reps = 1, opt.reps_numeric = 1;
     else {
-      std::fprintf(stderr, "usage: softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--smoke]\n");
+      std::fprintf(stderr, "usage: softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--servo-only] [--smoke]\n");
       return 2;
     }
   }

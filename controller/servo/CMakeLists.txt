@@ -5,6 +5,7 @@ add_library(softbench_servo
   src/grasp.cpp
   src/arap_hessian.cpp
   src/supernodal_cholesky.cpp
+  src/dense_kernels.cpp
   src/jacobian.cpp
   src/jacobian_exact.cpp
   src/jacobian_numeric.cpp

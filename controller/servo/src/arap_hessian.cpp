@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dense_kernels.h"
 #include "softbench/common/check.h"
 
 namespace sb::servo {
@@ -67,7 +68,8 @@ Points ArapGradient(const lattice::LatticeModel& model, const Points& s, const l
   return Ls.transpose() - b;
 }
 
-ArapHessian::ArapHessian(const lattice::LatticeModel& model) : model_(&model) {
+ArapHessian::ArapHessian(const lattice::LatticeModel& model)
+    : model_(&model), kernels_(&detail::BestKernels()) {
   const int nl = model.NumNodes();
   const auto& off = model.NeighbourOffsets();
   const auto& idx = model.NeighbourIndices();
@@ -125,7 +127,16 @@ ArapHessian::ArapHessian(const lattice::LatticeModel& model) : model_(&model) {
   }
   diag_pos_.resize(nl);
   for (int m = 0; m < nl; ++m) diag_pos_[m] = pos(m, m);
+  AssembleLaplacian();
+  lap_.assign(H_.valuePtr(), H_.valuePtr() + nnz);
+  int dmax = 1;
+  for (int i = 0; i < nl; ++i) dmax = std::max(dmax, off[i + 1] - off[i] + 1);
+  beta_.assign(12 * dmax, 0.0);
+  T_.assign(12 * dmax, 0.0);
+  stride_.assign(dmax, 0);
 }
+
+void ArapHessian::SetKernels(DenseKernelSet k) { kernels_ = detail::SelectKernels(k, "servo.arap_hessian.kernels"); }
 
 void ArapHessian::AssembleLaplacian() {
   const lattice::LatticeModel& model = *model_;
@@ -154,15 +165,16 @@ bool ArapHessian::Assemble(const Points& s, const lattice::Rotations& R) {
   const lattice::LatticeModel& model = *model_;
   const int nl = model.NumNodes();
   SB_CHECK(s.cols() == nl && static_cast<int>(R.size()) == nl);
-  AssembleLaplacian();
+  std::copy(lap_.begin(), lap_.end(), H_.valuePtr());  // L ⊗ I, then the node terms
   const auto& off = model.NeighbourOffsets();
   const auto& idx = model.NeighbourIndices();
   const auto& w = model.NeighbourWeights();
   const Points& su = model.RestNodes();
   double* v = H_.valuePtr();
   bool ok = true;
-  std::vector<Mat3> beta, T;
-  std::vector<int> ring;
+  // β_a = −w_a [u_a]× R_iᵀ (u_a = s^u_i − s^u_j) and T_a = ½ K β_a, written as rows padded to 4
+  // (lane 3 stays 0) by hand: Eigen's 3×3 products are not inlined here and were measured to
+  // cost several times the arithmetic.
   for (int i = 0; i < nl; ++i) {
     Mat3 K;
     if (!RotationStiffness(model, s, R[i], i, &K)) {
@@ -170,38 +182,45 @@ bool ArapHessian::Assemble(const Points& s, const lattice::Rotations& R) {
       continue;
     }
     const int d = off[i + 1] - off[i] + 1;
-    beta.assign(d, Mat3::Zero());
-    T.resize(d);
-    ring.resize(d);
-    ring[0] = i;
-    const Mat3 RiT = R[i].transpose();
+    const Mat3& Ri = R[i];
+    double hk[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) hk[r][c] = 0.5 * K(r, c);
+    double b0[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    stride_[0] = col_len_[i];
+    auto put = [&](int a, const double (&B)[3][3]) {
+      double* pb = &beta_[12 * a];
+      double* pt = &T_[12 * a];
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) {
+          pb[4 * k + c] = B[k][c];
+          pt[4 * k + c] = hk[k][0] * B[0][c] + hk[k][1] * B[1][c] + hk[k][2] * B[2][c];
+        }
+    };
     for (int a = 1; a < d; ++a) {
       const int e = off[i] + a - 1;
-      ring[a] = idx[e];
-      beta[a] = -w[e] * Skew(su.col(i) - su.col(idx[e])) * RiT;
-      beta[0] -= beta[a];
-    }
-    const Mat3 halfK = 0.5 * K;
-    for (int b = 0; b < d; ++b) T[b] = halfK * beta[b];
-    const int* bp = &block_pos_[ring_off_[i]];
-    // The node's term is symmetric: block (b, a) = block (a, b)ᵀ, so each pair is computed once.
-    for (int b = 0; b < d; ++b) {
-      const int stride_b = col_len_[ring[b]];
-      for (int a = 0; a <= b; ++a) {
-        const Mat3 blk = beta[a].transpose() * T[b];
-        double* base = v + bp[a * d + b];
-        for (int c = 0; c < 3; ++c)
-          for (int r = 0; r < 3; ++r) base[c * stride_b + r] -= blk(r, c);
-        if (a == b) continue;
-        const int stride_a = col_len_[ring[a]];
-        double* mirror = v + bp[b * d + a];
-        for (int c = 0; c < 3; ++c)
-          for (int r = 0; r < 3; ++r) mirror[c * stride_a + r] -= blk(c, r);
+      const Vec3 u = su.col(i) - su.col(idx[e]);
+      double B[3][3];
+      for (int c = 0; c < 3; ++c) {  // column c of [u]× R_iᵀ = u × (row c of R_i)
+        const double x = Ri(c, 0), y = Ri(c, 1), z = Ri(c, 2);
+        B[0][c] = -w[e] * (u.y() * z - u.z() * y);
+        B[1][c] = -w[e] * (u.z() * x - u.x() * z);
+        B[2][c] = -w[e] * (u.x() * y - u.y() * x);
       }
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) b0[k][c] -= B[k][c];
+      put(a, B);
+      stride_[a] = col_len_[idx[e]];
     }
+    put(0, b0);
+    // The node's term is symmetric: block (b, a) = block (a, b)ᵀ, so each pair is computed once.
+    kernels_->arap_node(beta_.data(), T_.data(), d, &block_pos_[ring_off_[i]], stride_.data(), v);
   }
-  const Eigen::Map<const Eigen::VectorXd> vals(v, H_.nonZeros());
-  return ok && vals.allFinite();
+  // Finite check as one pass of x·0 sums (NaN iff some x is not finite); Eigen's allFinite()
+  // evaluates x − x into a temporary and cost ~5 % of a servo step.
+  double z = 0.0;
+  for (long k = 0; k < H_.nonZeros(); ++k) z += v[k] * 0.0;
+  return ok && z == 0.0;
 }
 
 }  // namespace sb::servo

@@ -131,10 +131,18 @@ class HessianJacobian final : public JacobianProvider {
       } else {
         FillHrr();
         const Eigen::MatrixXd G = GraspMatrix(p_, s, origins);
-        Eigen::MatrixXd H_rg = Eigen::MatrixXd::Zero(3 * nr_, 3 * ng_);
         const double* v = hess_.H().valuePtr();
-        for (const auto& [r, c, src] : rg_) H_rg(r, c) = v[src];
-        const RowMajorMatrix B = opt_.compute_jsg ? RowMajorMatrix(H_rg) : RowMajorMatrix(H_rg * G);
+        RowMajorMatrix B;
+        if (opt_.compute_jsg) {
+          B.setZero(3 * nr_, 3 * ng_);
+          for (const auto& [r, c, src] : rg_) B(r, c) = v[src];
+        } else {
+          // B = H_rg G from the sparse H_rg (only rows next to a gripped node are nonzero):
+          // ~10× fewer flops than the dense product, and no dense H_rg to fill.
+          const RowMajorMatrix Gr = G;
+          B.setZero(3 * nr_, Gr.cols());
+          for (const auto& [r, c, src] : rg_) B.row(r).noalias() += v[src] * Gr.row(c);
+        }
         res.status = Solve(B);
         if (res.status == JacobianStatus::kOk) {
           if (opt_.compute_jsg) {

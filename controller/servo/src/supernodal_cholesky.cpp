@@ -1,7 +1,9 @@
 #include "softbench/servo/supernodal_cholesky.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
+
+#include "dense_kernels.h"
 
 namespace sb::servo {
 
@@ -14,6 +16,12 @@ int LocalRow(const std::vector<int>& rows, int global) {
 }
 
 }  // namespace
+
+SupernodalCholesky::SupernodalCholesky() : kernels_(&detail::BestKernels()) {}
+
+const char* SupernodalCholesky::KernelName() const { return kernels_->name; }
+
+void SupernodalCholesky::SetKernels(DenseKernelSet k) { kernels_ = detail::SelectKernels(k, "servo.cholesky.kernels"); }
 
 void SupernodalCholesky::Analyze(const Eigen::SparseMatrix<double>& A, int relax) {
   const int n = static_cast<int>(A.rows());
@@ -90,7 +98,7 @@ void SupernodalCholesky::Analyze(const Eigen::SparseMatrix<double>& A, int relax
     P.rows.insert(P.rows.end(), below.begin(), below.end());
     P.L.setZero(static_cast<Eigen::Index>(P.rows.size()), P.cols);
   }
-  size_t update_size = 0;
+  size_t max_width = 0;
   for (Panel& P : panels_) {
     const int m = static_cast<int>(P.rows.size()) - P.cols;
     const int* below = P.rows.data() + P.cols;
@@ -98,14 +106,16 @@ void SupernodalCholesky::Analyze(const Eigen::SparseMatrix<double>& A, int relax
       const int t = super_of[below[c0]];
       int c1 = c0;
       while (c1 < m && super_of[below[c1]] == t) ++c1;
-      Panel::Target tg{t, c0, c1, {}};
-      update_size = std::max(update_size, static_cast<size_t>(m - c0) * static_cast<size_t>(c1 - c0));
+      Panel::Target tg{t, c0, c1, {}, {}};
+      max_width = std::max(max_width, static_cast<size_t>(c1 - c0));
       for (int r = c0; r < m; ++r) tg.pos.push_back(LocalRow(panels_[t].rows, below[r]));
+      const Panel& T = panels_[t];
+      for (int q = c0; q < c1; ++q) tg.col.push_back(static_cast<long>(below[q] - T.first) * static_cast<long>(T.rows.size()));
       P.targets.push_back(std::move(tg));
       c0 = c1;
     }
   }
-  update_.assign(update_size, 0.0);  // no allocation in Factor()
+  dst_.assign(max_width, nullptr);  // no allocation in Factor()
   a_src_.clear();
   a_dst_.clear();
   for (int c = 0; c < A.outerSize(); ++c)
@@ -136,29 +146,18 @@ bool SupernodalCholesky::Factor(const Eigen::SparseMatrix<double>& A) {
     if (!std::isfinite(x)) return false;
     panels_[a_dst_[k].first].L.data()[a_dst_[k].second] += x;
   }
+  const detail::DenseKernels& K = *kernels_;
   for (Panel& P : panels_) {
-    const int k = P.cols;
-    const int m = static_cast<int>(P.L.rows()) - k;
-    Eigen::Ref<Eigen::MatrixXd, 0, Eigen::OuterStride<>> L11 = P.L.topRows(k);
-    // llt_inplace returns -1 on success, else the failing column (a pivot <= 0).
-    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::blocked(L11) >= 0) return false;
-    if (!L11.diagonal().allFinite()) return false;
-    if (m == 0) continue;
-    auto L21 = P.L.bottomRows(m);
-    L11.triangularView<Eigen::Lower>().transpose().solveInPlace<Eigen::OnTheRight>(L21);
+    const int k = P.cols, ld = static_cast<int>(P.L.rows()), m = ld - k;
+    double* a = P.L.data();
+    if (!K.panel_factor(a, ld, ld, k)) return false;
     // Right-looking: subtract L21 L21ᵀ from the later panels, one target panel at a time
     // (its columns are a contiguous run [c0, c1) of this panel's below-diagonal rows).
     for (const Panel::Target& tg : P.targets) {
-      const int w = tg.c1 - tg.c0, h = m - tg.c0;
-      Eigen::Map<Eigen::MatrixXd> U(update_.data(), h, w);
-      U.noalias() = L21.bottomRows(h) * L21.middleRows(tg.c0, w).transpose();
-      Panel& T = panels_[tg.panel];
-      const int ld = static_cast<int>(T.L.rows());
-      for (int q = 0; q < w; ++q) {
-        double* col = T.L.data() + static_cast<long>(P.rows[k + tg.c0 + q] - T.first) * ld;
-        const double* u = U.data() + static_cast<long>(q) * h;
-        for (int r = q; r < h; ++r) col[tg.pos[r]] -= u[r];
-      }
+      double* t = panels_[tg.panel].L.data();
+      const int w = tg.c1 - tg.c0;
+      for (int q = 0; q < w; ++q) dst_[q] = t + tg.col[q];
+      K.update_scatter(a + k + tg.c0, ld, k, m - tg.c0, w, tg.pos.data(), dst_.data());
     }
   }
   return true;
@@ -166,30 +165,25 @@ bool SupernodalCholesky::Factor(const Eigen::SparseMatrix<double>& A) {
 
 SupernodalCholesky::RowMajorMatrix SupernodalCholesky::Solve(const RowMajorMatrix& B) const {
   SB_CHECK(n_ > 0 && B.rows() == n_);
-  RowMajorMatrix Y(n_, B.cols());
-  for (int i = 0; i < n_; ++i) Y.row(perm_[i]) = B.row(i);
-  RowMajorMatrix T;
+  const int nrhs = static_cast<int>(B.cols());
+  // Row-major work copy with the row length padded to a multiple of 4 (zero columns), so the
+  // kernels need no tail handling.
+  const int ldy = (nrhs + 3) / 4 * 4;
+  RowMajorMatrix Y = RowMajorMatrix::Zero(n_, ldy);
+  for (int i = 0; i < n_; ++i) Y.row(perm_[i]).head(nrhs) = B.row(i);
+  double* y = Y.data();
+  const detail::DenseKernels& K = *kernels_;
   for (const Panel& P : panels_) {  // L y = b
-    const int k = P.cols, m = static_cast<int>(P.L.rows()) - k;
-    auto Yp = Y.middleRows(P.first, k);
-    P.L.topRows(k).triangularView<Eigen::Lower>().solveInPlace(Yp);
-    if (m == 0) continue;
-    T.noalias() = P.L.bottomRows(m) * Yp;
-    for (int r = 0; r < m; ++r) Y.row(P.rows[k + r]) -= T.row(r);
+    const int k = P.cols, ld = static_cast<int>(P.L.rows());
+    K.solve_forward(P.L.data(), ld, k, ld - k, P.rows.data() + k, y, y + static_cast<long>(P.first) * ldy, ldy);
   }
   for (auto it = panels_.rbegin(); it != panels_.rend(); ++it) {  // Lᵀ x = y
     const Panel& P = *it;
-    const int k = P.cols, m = static_cast<int>(P.L.rows()) - k;
-    auto Yp = Y.middleRows(P.first, k);
-    if (m > 0) {
-      T.resize(m, Y.cols());
-      for (int r = 0; r < m; ++r) T.row(r) = Y.row(P.rows[k + r]);
-      Yp.noalias() -= P.L.bottomRows(m).transpose() * T;
-    }
-    P.L.topRows(k).triangularView<Eigen::Lower>().transpose().solveInPlace(Yp);
+    const int k = P.cols, ld = static_cast<int>(P.L.rows());
+    K.solve_backward(P.L.data(), ld, k, ld - k, P.rows.data() + k, y, y + static_cast<long>(P.first) * ldy, ldy);
   }
-  RowMajorMatrix X(n_, B.cols());
-  for (int i = 0; i < n_; ++i) X.row(i) = Y.row(perm_[i]);
+  RowMajorMatrix X(n_, nrhs);
+  for (int i = 0; i < n_; ++i) X.row(i) = Y.row(perm_[i]).head(nrhs);
   return X;
 }
 

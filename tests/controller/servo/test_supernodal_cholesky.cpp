@@ -6,6 +6,10 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <limits>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "servo_fixtures.h"
 #include "softbench/servo/arap_hessian.h"
@@ -227,4 +231,78 @@ TEST_CASE("exact Jacobian: supernodal and simplicial factorisations agree; optio
   ExactJacobianOptions bad;
   bad.factorization = static_cast<ExactFactorization>(7);
   CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("jacobian.exact.factorization"));
+}
+
+namespace {
+
+// The kernel sets this CPU can run (portable always; AVX2+FMA where available).
+std::vector<DenseKernelSet> KernelSets() {
+  std::vector<DenseKernelSet> k{DenseKernelSet::kPortable};
+  if (Avx2KernelsAvailable()) k.push_back(DenseKernelSet::kAvx2);
+  return k;
+}
+
+// Random SPD matrix with a banded node pattern (bandwidth `band` nodes): sizes that are not
+// multiples of the kernels' 4- and 8-wide tiles.
+Eigen::SparseMatrix<double> BandedSpd(int nodes, int band, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 3 * nodes;
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j)
+      if (i / 3 - j / 3 <= band) D(i, j) = D(j, i) = u(rng);
+  D.diagonal().array() += 3.0 * (2 * band + 1);  // diagonally dominant: SPD
+  return D.sparseView();
+}
+
+}  // namespace
+
+TEST_CASE("supernodal Cholesky: AVX2 and portable kernels both solve like dense LLT (odd sizes, 1-48 RHS)") {
+  const auto sets = KernelSets();
+  CHECK_THROWS_AS(SupernodalCholesky().SetKernels(static_cast<DenseKernelSet>(9)), std::invalid_argument);
+  CHECK(std::string(SupernodalCholesky().KernelName()) == (Avx2KernelsAvailable() ? "avx2" : "portable"));
+  std::vector<std::pair<std::string, Eigen::SparseMatrix<double>>> mats;
+  for (Shape shape : {Shape::kRope, Shape::kSheet, Shape::kVolume}) mats.emplace_back(Name(shape), EquilibriumBlocks(shape).H_rr);
+  mats.emplace_back("banded 17x2", BandedSpd(17, 2, 1));
+  mats.emplace_back("banded 11x10", BandedSpd(11, 10, 2));  // one dense 33-column panel at large relax
+  for (const auto& [name, A] : mats) {
+    const Eigen::MatrixXd dense(A);
+    const Eigen::LLT<Eigen::MatrixXd> llt(dense);
+    REQUIRE(llt.info() == Eigen::Success);
+    for (int relax : {0, 8, 1 << 20})
+      for (int nrhs : {1, 6, 13, 48}) {
+        CAPTURE(name, relax, nrhs);
+        const Eigen::MatrixXd B = Eigen::MatrixXd::Random(A.rows(), nrhs);
+        const Eigen::MatrixXd X_ref = llt.solve(B);
+        std::vector<RowMajor> X;
+        for (DenseKernelSet k : sets) {
+          SupernodalCholesky chol;
+          chol.SetKernels(k);
+          chol.Analyze(A, relax);
+          REQUIRE(chol.Factor(A));
+          X.push_back(chol.Solve(RowMajor(B)));
+          CHECK(Rel(X.back(), X_ref) < 1e-10);
+          CHECK((dense * Eigen::MatrixXd(X.back()) - B).norm() / B.norm() < 1e-10);
+        }
+        if (X.size() == 2) CHECK(Rel(X[0], X[1]) < 1e-11);  // the two sets differ by rounding only
+      }
+  }
+}
+
+TEST_CASE("supernodal Cholesky: every kernel set refuses an indefinite matrix (negative control)") {
+  Eigen::SparseMatrix<double> A = BandedSpd(13, 3, 3);
+  for (DenseKernelSet k : KernelSets()) {
+    SupernodalCholesky chol;
+    chol.SetKernels(k);
+    CAPTURE(chol.KernelName());
+    chol.Analyze(A);
+    REQUIRE(chol.Factor(A));
+    Eigen::SparseMatrix<double> bad = A;
+    bad.coeffRef(20, 20) = -bad.coeff(20, 20);  // a negative pivot in the middle of the matrix
+    CHECK_FALSE(chol.Factor(bad));
+    bad = A;
+    bad.coeffRef(37, 37) = 1e-300;  // positive but tiny: its Schur complement is negative
+    CHECK_FALSE(chol.Factor(bad));
+  }
 }

@@ -6,24 +6,32 @@
 /// Why not Eigen's SimplicialLDLT: it updates one scalar column at a time with indexed
 /// gathers; here consecutive columns share their row structure (3×3 node blocks, chains of
 /// nodes with the same two-ring), so the factor is a few dozen dense panels. Factoring them
-/// with dense kernels (in-place blocked LLᵀ, triangular solve, rank-k update, then a scatter
-/// into the later panels) was measured 3–7× faster on the rope, sheet and volume H_rr
-/// (servo_bench / softbench_micro), and solves with 12–96 right-hand sides 2–3× faster.
+/// with dense kernels (in-place LLᵀ of the panel, then a rank-k update subtracted into the
+/// later panels) was measured 3–7× faster on the rope, sheet and volume H_rr with Eigen's
+/// kernels, and the hand-written AVX2 kernels are ~2.8× faster again on the 8×8×3 sheet
+/// (controller/servo/README.md).
 ///
 /// Ordering: AMD on the graph of `block`×`block` node blocks (each node's axes consecutive).
 /// Supernodes: maximal runs of columns j−1 → j with j the elimination-tree parent of j−1
 /// (so every update has a place in its target panel), merged while the explicit zeros they
 /// add stay ≤ `relax` per column.
 ///
-/// Deterministic: the same pattern and values give bit-identical factors (no threads).
+/// Dense kernels: hand-written on raw column-major panels (src/dense_kernels.h), AVX2+FMA when
+/// the CPU has them (run-time dispatch; the build stays SSE2), else portable C++. The update of a
+/// later panel is computed tile by tile and subtracted straight into it (no update buffer).
+///
+/// Deterministic: the same pattern, values and kernel set give bit-identical factors (no
+/// threads). The AVX2 and portable sets round differently (FMA), by ~1e-16 relative.
 #include <Eigen/Core>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCore>
 #include <vector>
 
 #include "softbench/common/check.h"
+#include "softbench/servo/kernels.h"
 
 namespace sb::servo {
+
 
 /// Fill-reducing ordering on the node graph: AMD over one vertex per block×block block,
 /// each block's rows kept consecutive. Usable as an Eigen Simplicial* ordering policy.
@@ -56,6 +64,8 @@ class SupernodalCholesky {
  public:
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+  SupernodalCholesky();  // kernels: DenseKernelSet::kBest
+
   /// Symbolic analysis. A: square, n divisible by 3 (node blocks), symmetric pattern with at
   /// least its lower triangle (r >= c) stored (the upper one may be stored too; it is ignored).
   /// Only the pattern is read. `relax` >= 0: explicit zeros allowed per column when merging.
@@ -66,6 +76,12 @@ class SupernodalCholesky {
   bool Factor(const Eigen::SparseMatrix<double>& A);
   /// X = A⁻¹ B for all columns of B at once. Precondition: the last Factor() returned true.
   RowMajorMatrix Solve(const RowMajorMatrix& B) const;
+
+  /// Selects the dense kernels (tests compare the sets). kAvx2 on a CPU without AVX2/FMA
+  /// throws std::invalid_argument.
+  void SetKernels(DenseKernelSet k);
+  /// "avx2" or "portable".
+  const char* KernelName() const;
 
   bool Analyzed() const { return n_ > 0; }
   int Size() const { return n_; }
@@ -83,6 +99,7 @@ class SupernodalCholesky {
     struct Target {
       int panel, c0, c1;
       std::vector<int> pos;
+      std::vector<long> col;  // col[q]: offset in t's L of the column of row rows[cols + c0 + q]
     };
     std::vector<Target> targets;
   };
@@ -92,7 +109,8 @@ class SupernodalCholesky {
   std::vector<Panel> panels_;
   std::vector<int> a_src_;              // value index in A (lower triangle entries)
   std::vector<std::pair<int, int>> a_dst_;  // (panel, offset in its L)
-  std::vector<double> update_;  // workspace for one target's update block, sized in Analyze()
+  std::vector<double*> dst_;  // workspace: target column pointers of one update, sized in Analyze()
+  const detail::DenseKernels* kernels_;
 };
 
 }  // namespace sb::servo
