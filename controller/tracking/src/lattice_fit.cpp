@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "softbench/common/check.h"
 #include "sparse_backend.h"
@@ -406,6 +407,7 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
     aa_f_.resize(3 * nf);
   }
   int hist = 0, slot = 0;
+  double prev_change = -1.0, prev_ratio = 0.0;
   res.status = FitStatus::kNotConverged;
   for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
     for (int a = 0; a < nf; ++a) {
@@ -427,7 +429,20 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
     for (int a = 0; a < nf; ++a) change2 = std::max(change2, (x_.row(a).transpose() - s_new_.col(free_[a])).squaredNorm());
     res.iterations = it + 1;
     res.last_change = std::sqrt(change2);
-    const bool small = res.last_change < options_.tolerance;
+    // Distance to the fixed point: the flip-flop contracts linearly, so with the step ratio
+    // ρ = c_k / c_{k−1} the remaining steps sum to ≤ c_k ρ / (1 − ρ) (a geometric series;
+    // ρ taken as the larger of the last two ratios, never below the step itself). The first
+    // iteration has no ratio: its step alone (ρ ≤ 1/2 assumed). Not contracting: unknown.
+    const double ratio = prev_change > 0.0 ? res.last_change / prev_change : -1.0;
+    double remaining = res.last_change;
+    if (ratio >= 0.0) {
+      const double rho = std::max(ratio, prev_ratio);
+      remaining = rho < 1.0 ? res.last_change * std::max(1.0, rho / (1.0 - rho)) : std::numeric_limits<double>::infinity();
+    }
+    prev_ratio = std::max(ratio, 0.0);
+    prev_change = res.last_change;
+    res.remaining = remaining;
+    const bool small = remaining < options_.tolerance;
     const double E_prev = E;
     bool accelerated = false;
     if (depth > 0 && !small) {

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "env_overrides.h"
 #include "softbench/render/depth_camera.h"
 #include "softbench/render/primitives.h"
 #include "softbench/sim/world.h"
@@ -37,23 +38,6 @@ inline std::vector<std::pair<std::string, GtCase>> GroundTruthCases() {
       {"paper", {sim::PaperSpec(), {8, 8, 3}, 0.0, 0.04, 0.3}},
       {"foam", {sim::FoamBlockSpec(), {8, 4, 4}, 0.01, 0.0, 0.2}},
   };
-}
-
-/// Diagnostics without a rebuild (ablations; unset = the defaults): SB_TRK_ENERGY_TOL,
-/// SB_TRK_ICP_TOL, SB_TRK_ROUNDS, SB_TRK_FF_CAP, SB_TRK_FF_TOL, SB_TRK_ANDERSON, SB_TRK_GAMMA
-/// (gamma_matched), SB_TRK_TWO_WAY, SB_TRK_CORR_MAXD, SB_GT_ICP_WITH_KNOWN.
-inline void ApplyEnvOverrides(tracking::TrackerOptions* to) {
-  auto env = [](const char* name) { return std::getenv(name); };
-  if (const char* e = env("SB_GT_ICP_WITH_KNOWN")) to->icp_with_known_nodes = std::atoi(e) != 0;
-  if (const char* e = env("SB_TRK_ENERGY_TOL")) to->fit.energy_tolerance = std::atof(e);
-  if (const char* e = env("SB_TRK_ICP_TOL")) to->icp.tolerance = std::atof(e);
-  if (const char* e = env("SB_TRK_ROUNDS")) to->correspondence_rounds = std::atoi(e);
-  if (const char* e = env("SB_TRK_FF_CAP")) to->fit.max_iterations = std::atoi(e);
-  if (const char* e = env("SB_TRK_FF_TOL")) to->fit.tolerance = std::atof(e);
-  if (const char* e = env("SB_TRK_ANDERSON")) to->fit.anderson_depth = std::atoi(e);
-  if (const char* e = env("SB_TRK_GAMMA")) to->fit.gamma_matched = std::atof(e);
-  if (const char* e = env("SB_TRK_TWO_WAY")) to->correspondences.two_way = std::atoi(e) != 0;
-  if (const char* e = env("SB_TRK_CORR_MAXD")) to->correspondences.max_distance = std::atof(e);
 }
 
 class GtScene {

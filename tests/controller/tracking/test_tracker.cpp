@@ -43,8 +43,8 @@ TrackerOptions ExactOptions() {
 void PrintFigures(const std::string& what, const sb::testing::ScriptResult& r) {
   double max_last = 0;
   for (size_t k = r.rms.size() > 5 ? r.rms.size() - 5 : 0; k < r.rms.size(); ++k) max_last = std::max(max_last, r.rms[k]);
-  std::printf("[figures] %-44s final RMS %.2f mm, max over last 5 frames %.2f mm, lost %d | %s\n", what.c_str(),
-              1e3 * r.final_rms, 1e3 * max_last, r.lost_frames, r.last_report.c_str());
+  std::printf("[figures] %-44s final RMS %.2f mm (lattice floor %.2f), max over last 5 frames %.2f mm, lost %d | %s\n",
+              what.c_str(), 1e3 * r.final_rms, 1e3 * r.final_floor, 1e3 * max_last, r.lost_frames, r.last_report.c_str());
 }
 
 }  // namespace
@@ -115,8 +115,12 @@ TEST_CASE("Tracker: a rigidly moved noise-free cloud is recovered rigidly", "[tr
 struct Bounds {
   double clean, noisy;
 };
+// Measured (Γ = 1, λ = 0.5; final RMS noise-free / worst noisy seed): held rope 1.15 / 1.39 mm,
+// sheet 1.51 / 1.62, volume 2.19 / 2.27; free rope 17.3 / 13.5 (erratic: 5.6–17 mm across
+// option changes, its slide along the axis is unobservable), sheet 4.37 / 4.76 (last 5
+// frames), volume 3.95 / 4.48 (before, Γ = 0.1, λ = 1: held rope 7.5 / 7.9, free rope 15.2 / 18.7).
 Bounds RegressionBounds(const std::string& name, bool grippers) {
-  if (grippers) return name == "rope" ? Bounds{0.013, 0.013} : Bounds{0.005, 0.006};
+  if (grippers) return name == "rope" ? Bounds{0.003, 0.003} : Bounds{0.0035, 0.0035};
   return name == "rope" ? Bounds{0.030, 0.030} : Bounds{0.008, 0.010};
 }
 
@@ -155,15 +159,39 @@ TEST_CASE("Tracker: scripted bend and twist, noise-free and with D435 noise", "[
     }
 }
 
-// The issue's targets (2 mm noise-free, 5 mm with noise). Not met on every object yet:
-// kept visible as a may-fail case so the gap shows in every run.
-TEST_CASE("Tracker: scripted bend/twist meets 2 mm noise-free and 5 mm noisy", "[tracking][tracker][slow][!mayfail]") {
+// The issue's targets (2 mm noise-free, 5 mm with noise) on the synthetic scripts: met by the
+// objects held by two grippers except the volume (2.2 mm measured, its lattice floor is printed
+// by the scripted case above); the free objects have no known nodes, so their rigid slide
+// along the surface is unobservable (not a representation floor: the lattice floors print
+// 0.20 / 0.32 / 0.35 mm) and they drift to 4–17 mm. Those stay may-fail, the passing ones are asserted.
+bool MeetsIssueTargets(const std::string& name, bool grippers) { return grippers && name != "volume"; }
+
+TEST_CASE("Tracker: scripted bend/twist meets 2 mm noise-free and 5 mm noisy (held rope and sheet)", "[tracking][tracker][slow]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    if (!MeetsIssueTargets(f.name, true)) continue;
+    DYNAMIC_SECTION(f.name << " held by 2 grippers") {
+      sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
+      o.grippers = true;
+      const auto clean = sb::testing::RunScript(f, o);
+      CHECK(clean.final_rms < 0.002);
+      CHECK(clean.final_floor < clean.final_rms);  // the floor is a lower bound (sanity of the measure)
+      o.noise.sigma_at_06 = 0.0027;
+      CHECK(sb::testing::RunScript(f, o).final_rms < 0.005);
+    }
+  }
+}
+
+TEST_CASE("Tracker: scripted bend/twist meets 2 mm noise-free and 5 mm noisy (free objects, held volume)", "[tracking][tracker][slow][!mayfail]") {
   for (const ObjectFixture& f : sb::testing::AllObjects())
     for (bool grippers : {true, false}) {
+      if (MeetsIssueTargets(f.name, grippers)) continue;
       DYNAMIC_SECTION(f.name << (grippers ? " held by 2 grippers" : " free")) {
         sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
         o.grippers = grippers;
-        CHECK(sb::testing::RunScript(f, o).final_rms < 0.002);
+        const auto clean = sb::testing::RunScript(f, o);
+        std::printf("[figures] may-fail %-6s %s: final RMS %.2f mm, lattice floor %.2f mm\n", f.name.c_str(),
+                    grippers ? "held" : "free", 1e3 * clean.final_rms, 1e3 * clean.final_floor);
+        CHECK(clean.final_rms < 0.002);
         o.noise.sigma_at_06 = 0.0027;
         CHECK(sb::testing::RunScript(f, o).final_rms < 0.005);
       }
@@ -179,6 +207,8 @@ TEST_CASE("Tracker: paper vs symmetric system on the scripted bend/twist", "[tra
           sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
           o.grippers = true;
           o.tracker.fit.system = sys == 0 ? TrackingSystem::kPaper : TrackingSystem::kSymmetric;
+          o.tracker.fit.gamma_matched = 0.1;  // the paper's Γ and λ: with a uniform Γ the systems coincide
+          o.tracker.fit.data_weight = 1.0;
           o.noise.sigma_at_06 = noisy ? 0.0027 : 0.0;
           const auto r = sb::testing::RunScript(f, o);
           rms[sys][noisy] = r.final_rms;
@@ -238,7 +268,8 @@ TEST_CASE("Tracker: robustness to dropout, an occluding gripper and a start offs
                     f.name.c_str(), 1e3 * r.rms[0], 1e3 * r.final_rms, r.rms.size() - 1, recovered_at);
         CHECK(r.finite);
         // Regression: the error shrinks substantially from the offset start on every object
-        // (volume: < 5 mm within 8 frames; rope and sheet are slower, see the may-fail case).
+        // (volume: < 5 mm within 8 frames, measured from frame 1; rope and sheet are slower,
+        // see the may-fail case).
         CHECK(r.final_rms < std::max(0.6 * r.rms[0], 0.005));
         if (f.name == "volume") {
           CHECK(recovered_at >= 0);
@@ -249,8 +280,14 @@ TEST_CASE("Tracker: robustness to dropout, an occluding gripper and a start offs
   }
 }
 
-TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm within 8 frames", "[tracking][tracker][slow][!mayfail]") {
+// The volume recovers within 8 frames (asserted in the robustness case: measured < 5 mm from
+// frame 1). The rope and sheet do not: a 3 cm slide along a rope or within a sheet's plane is
+// barely observable from the surface (a tangential offset, ICP and the matches see little of
+// it), so they close it slowly (10.97 / 6.59 mm after 15 frames, from 28.7 / 16.6 mm). Not
+// a lattice floor: a recovery-rate limit of the free, ungripped object.
+TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm within 8 frames (rope, sheet)", "[tracking][tracker][slow][!mayfail]") {
   for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    if (f.name == "volume") continue;
     DYNAMIC_SECTION(f.name) {
       sb::testing::ScriptOptions o;
       o.ramp_frames = 0;

@@ -10,41 +10,21 @@
 //            information the tracker has: a tracker with exact correspondences gets this
 // and the tracker itself (default options) on the noise-free and noisy clouds. Each at the
 // default lattice and finer ones. Errors: RMS over the 1000 samples [m].
-#include <Eigen/SparseCholesky>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 
 #include "ground_truth_scene.h"
+#include "lattice_floor.h"
 
 using namespace sb;
 
 namespace {
 
-double Rms(const Points& a, const Points& b) { return std::sqrt((a - b).colwise().squaredNorm().mean()); }
+using testing::LeastSquaresFit;
 
-// argmin_s Σ_{j∈pts} ‖(B s)_j − T_j‖² + ε sᵀ L s. The tiny Laplacian term only fixes the
-// nodes no sample is bound to (the margin nodes); it moves the others by ~ε relative.
-Points LeastSquaresFit(const lattice::LatticeModel& m, const std::vector<int>& pts, const Points& T) {
-  const int nl = m.NumNodes();
-  std::vector<Eigen::Triplet<double>> trip;
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nl, 3);
-  for (int j : pts) {
-    const lattice::PointBinding& b = m.Bindings()[j];
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) trip.emplace_back(b.nodes(r), b.nodes(c), b.bary(r) * b.bary(c));
-      rhs.row(b.nodes(r)) += b.bary(r) * T.col(j).transpose();
-    }
-  }
-  Eigen::SparseMatrix<double> A(nl, nl);
-  A.setFromTriplets(trip.begin(), trip.end());
-  A += 1e-9 * m.Laplacian();
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
-  REQUIRE(ldlt.info() == Eigen::Success);
-  const Eigen::MatrixXd x = ldlt.solve(rhs);
-  return x.transpose();
-}
+double Rms(const Points& a, const Points& b) { return std::sqrt((a - b).colwise().squaredNorm().mean()); }
 
 struct Floors {
   double ls_all = 0, arap_all = 0, arap_vis = 0, vis_known = 0, clean = 0, noisy = 0;

@@ -15,6 +15,7 @@ namespace {
 
 struct GtFigures {
   double final_clean = 0, final_noisy = 0, max_clean = 0, max_noisy = 0, sag = 0;
+  double untracked = 0;  ///< RMS of the rest shape p^u against the final truth (no tracking)
   int lost = 0, converged = 0, tracked = 0;
   bool finite = true;
   std::string trace;  ///< clean RMS per frame [mm]
@@ -42,6 +43,7 @@ GtFigures RunGroundTruth(const std::string& name, const testing::GtCase& c, int 
     const std::vector<tracking::GripperPose> gp = scene.Grippers();
     const Points truth = scene.Truth();
     if (k == 0) fig.sag = (truth - p_u).colwise().norm().maxCoeff();
+    fig.untracked = std::sqrt((truth - p_u).colwise().squaredNorm().mean());
     scene.Capture(k);
     for (int n = 0; n < 2; ++n) {
       tracking::Tracker& tr = n == 0 ? clean : noisy;
@@ -68,9 +70,9 @@ GtFigures RunGroundTruth(const std::string& name, const testing::GtCase& c, int 
       if (k == frames - 1) std::printf("[figures] gt %-6s %s: %s\n", name.c_str(), n ? "noisy" : "clean", r.Report().c_str());
     }
   }
-  std::printf("[figures] gt %-6s sag %.1f mm; final RMS clean %.2f mm, noisy %.2f mm; max over frames %.2f / %.2f mm; lost %d; status ok %d/%d\n",
+  std::printf("[figures] gt %-6s sag %.1f mm; final RMS clean %.2f mm, noisy %.2f mm; max over frames %.2f / %.2f mm; untracked %.1f mm; lost %d; status ok %d/%d\n",
               name.c_str(), 1e3 * fig.sag, 1e3 * fig.final_clean, 1e3 * fig.final_noisy, 1e3 * fig.max_clean,
-              1e3 * fig.max_noisy, fig.lost, fig.converged, fig.tracked);
+              1e3 * fig.max_noisy, 1e3 * fig.untracked, fig.lost, fig.converged, fig.tracked);
   std::printf("[figures] gt %-6s clean RMS per frame [mm]:%s\n", name.c_str(), fig.trace.c_str());
   return fig;
 }
@@ -83,11 +85,15 @@ TEST_CASE("Ground truth: Bullet objects bent and twisted by grippers, rendered, 
       const GtFigures f = RunGroundTruth(name, c, 16);
       CHECK(f.finite);
       CHECK(f.lost == 0);
-      // Measured (final RMS clean / noisy): rope 2.8 / 2.7 mm, paper 1.7 / 1.7 mm, foam
-      // 3.3 / 3.0 mm. The issue's 5 mm noisy target holds on all; the 2 mm noise-free one
-      // only on the paper (the rope and foam drift slowly, growing ~0.15 mm per frame).
-      CHECK(f.final_noisy < 0.005);
-      CHECK(f.max_clean < 0.005);
+      // The issue's targets, on every object and every frame: <= 2 mm RMS noise-free, <= 5 mm
+      // with the D435 noise model. Measured (max over the frames, clean / noisy): rope 1.26 /
+      // 2.07 mm, paper 1.24 / 1.18, foam 1.94 / 1.86 (before Γ = 1, λ = 0.5: final 2.80 / 2.70,
+      // 1.69 / 1.67, 3.30 / 2.98). The representation floor of the same frames is 0.13 / 0.16 /
+      // 0.31 mm (test_tracking_floor.cpp).
+      CHECK(f.max_clean <= 0.002);
+      CHECK(f.max_noisy <= 0.005);
+      // Negative control: the objects really deform (not tracking at all would be far off).
+      CHECK(f.untracked > 3 * f.max_clean);  // measured 44 / 38 / 11 mm untracked
     }
   }
 }

@@ -260,6 +260,7 @@ TEST_CASE("Lattice fit: rest shape is a fixed point, rigid targets give a rigid 
           LatticeFitOptions o;
           o.system = sys;
           o.fast_rotations = fast;
+          o.gamma_matched = 0.1;  // the paper's Γ: the two systems differ
           o.tolerance = 1e-12;
           o.max_iterations = 1000;
           LatticeFitter fitter(m, o);
@@ -493,4 +494,42 @@ TEST_CASE("Lattice fit: Anderson acceleration reaches the plain fixed point in f
   LatticeFitOptions bad;
   bad.anderson_depth = 21;
   CHECK_THROWS_WITH(bad.Validate(), Catch::Contains("fit.anderson_depth = 21"));
+}
+
+TEST_CASE("Lattice fit: converged means within tolerance of the fixed point, not a small last step", "[tracking][fit]") {
+  for (const ObjectFixture& f : sb::testing::AllObjects()) {
+    DYNAMIC_SECTION(f.name) {
+      const FitCase c = MakeFitCase(f);
+      auto run = [&](double tol, int cap, Points* s) {
+        LatticeFitOptions o;
+        o.tolerance = tol;
+        o.max_iterations = cap;
+        LatticeFitter fitter(c.m, o);
+        *s = c.m.RestNodes();
+        lattice::Rotations R;
+        return fitter.Fit(c.matched, c.targets, Points(3, 0), s, &R);
+      };
+      Points s_ref, s_tol, s_cap;
+      REQUIRE(run(1e-13, 5000, &s_ref).status == FitStatus::kConverged);
+      for (double tol : {1e-3, 1e-4, 1e-5}) {
+        const LatticeFitResult r = run(tol, 5000, &s_tol);
+        const double dist = (s_tol - s_ref).colwise().norm().maxCoeff();
+        INFO("tolerance " << tol << ": " << r.iterations << " iterations, last step " << r.last_change << " m, estimate "
+                          << r.remaining << " m, true distance " << dist << " m");
+        CHECK(r.status == FitStatus::kConverged);
+        CHECK(r.remaining < tol);
+        // An estimate: the step ratio still grows in the early iterations, so it can be low;
+        // measured within 1.8× (rope at 1e-3, 9 iterations) and 1.05× at 1e-4.
+        CHECK(dist < 2 * tol);
+        // The flip-flop contracts slowly here, so the last step alone underestimates the
+        // distance: a bare step test would have stopped earlier, farther away.
+        CHECK(r.last_change < dist);
+      }
+      // Negative control: stopped by the cap, not converged, and really farther off.
+      const LatticeFitResult capped = run(1e-5, 2, &s_cap);
+      CHECK(capped.status == FitStatus::kNotConverged);
+      CHECK(capped.remaining >= 1e-5);
+      CHECK((s_cap - s_ref).colwise().norm().maxCoeff() > 1e-5);
+    }
+  }
 }

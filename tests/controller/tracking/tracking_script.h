@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "env_overrides.h"
+#include "lattice_floor.h"
 #include "object_fixtures.h"
 #include "softbench/tracking/tracker.h"
 #include "synthetic_scene.h"
@@ -37,6 +39,7 @@ struct ScriptResult {
   std::vector<tracking::TrackStatus> status;
   std::vector<double> ms;           ///< per-frame tracking time [ms]
   double final_rms = 0.0;
+  double final_floor = 0.0;         ///< representation floor of the last frame (lattice_floor.h) [m]
   int lost_frames = 0;
   bool finite = true;
   std::string last_report;
@@ -76,10 +79,7 @@ inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
   const Points dense = DenseSurface(f.name);
   const SyntheticCamera cam = DefaultCamera();
   tracking::TrackerOptions to = o.tracker;
-  // Diagnostics (ablations without a rebuild): SB_TRK_ENERGY_TOL, SB_TRK_ICP_TOL, SB_TRK_ROUNDS.
-  if (const char* e = std::getenv("SB_TRK_ENERGY_TOL")) to.fit.energy_tolerance = std::atof(e);
-  if (const char* e = std::getenv("SB_TRK_ICP_TOL")) to.icp.tolerance = std::atof(e);
-  if (const char* e = std::getenv("SB_TRK_ROUNDS")) to.correspondence_rounds = std::atoi(e);
+  ApplyEnvOverrides(&to);  // diagnostics (env_overrides.h)
   tracking::Tracker tracker(model, to, o.start_error * ObjectPose(o, 0));
   tracking::CameraView view{cam.K(), cam.X_WC()};
   ScriptResult res;
@@ -118,6 +118,7 @@ inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
     res.lost_frames += r.status == tracking::TrackStatus::kTrackingLost || r.status == tracking::TrackStatus::kSolveFailed;
     res.finite = res.finite && tracker.LatticeShape().allFinite();
     res.rms.push_back(Rms(tracker.ObjectShape(), truth));
+    if (k == frames) res.final_floor = RepresentationFloor(model, truth);
     res.last_report = r.Report();
   }
   res.final_rms = res.rms.back();

@@ -45,18 +45,43 @@ SparseBackend ParseSparseBackend(const std::string& name, const std::string& fie
 struct LatticeFitOptions {
   TrackingSystem system = TrackingSystem::kSymmetric;
   SparseBackend backend = SparseBackend::kAuto;
-  double gamma_matched = 0.1;  ///< Γ at nodes of tets holding matched points (paper: 0.1) [-]
+  /// Γ at nodes of tets holding matched points [-]. The paper's 0.1 weakens the ARAP prior
+  /// exactly where the nearest-neighbour targets pull, and their tangential bias (a target
+  /// is the nearest cloud point, up to half a 5 mm voxel off along the surface) then bends
+  /// the lattice: on the engine ground truth (test_tracking_floor.cpp) the tracked error was
+  /// 8–13× the representation floor and mostly tangential. Measured Γ = 1 (uniform, so the
+  /// paper and symmetric systems coincide) with λ = 0.5, noise-free / noisy final RMS:
+  /// Bullet rope 2.80 / 2.70 -> 1.25 / 1.18 mm, paper 1.69 / 1.67 -> 1.25 / 1.18, foam
+  /// 3.30 / 2.98 -> 1.93 / 1.86 (floors 0.13, 0.16, 0.31 mm); synthetic scripts (tracking_script.h,
+  /// noise-free) held rope 7.5 -> 1.15 mm, held volume 2.3 -> 2.2, free sheet 5.4 -> 4.4, free
+  /// volume 4.3 -> 4.0, held sheet 1.29 -> 1.51 (the case that lost); the free rope stays
+  /// erratic (unobservable slide: 5.6–17 mm across settings). Γ = 1, λ = 1: foam 2.09 mm;
+  /// Γ = 0.3, λ = 1: rope / paper / foam 1.87 / 1.30 / 2.46 mm.
+  double gamma_matched = 1.0;
   double gamma_other = 1.0;    ///< Γ elsewhere (paper: 1) [-]
-  double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
-  /// Flip-flop cap (paper: converges in 5–8; here the 1e-5 m tolerance is reached in
-  /// 15–60, so the cap is what stops it, status kNotConverged). Frames are warm-started from
-  /// the previous one. Measured 5 instead of 10 (ARAP 0.79 -> 0.47 ms per frame on T2.1):
+  /// λ on the data term [-] (paper: 1): with Γ = 1, halving λ doubles the prior's weight
+  /// against the biased targets (measured above; λ = 0.25: foam 1.85 but sheet 1.31 mm).
+  double data_weight = 0.5;
+  /// Flip-flop cap (paper: converges in 5–8). Frames are warm-started from the previous one.
+  /// Engine ground truth, tolerance 1e-4: frames within tolerance at the cap of 10: rope 6/32,
+  /// paper 4/32, foam 32/32 (cap 20: 13, 32, 32; Anderson depth 5: 32/32 each in 4–5
+  /// iterations), same errors to 0.02 mm in all three; flip-flop to 1e-5 (cap 100) changed the
+  /// error by < 0.1 mm. Measured 5 instead of 10 (Γ 0.1, λ 1; ARAP 0.79 -> 0.47 ms on T2.1):
   /// tracking RMSE unchanged (T2.1 3.96 -> 3.95 mm, T1.2 3.44 -> 3.56 mm, engine ground
   /// truth rope/paper/foam 2.80/1.69/3.30 -> 2.66/1.66/3.32 mm), but the recovery from a
   /// 3 cm + 10° start offset slowed (rope/sheet/volume 19.2/10.4/5.5 mm after 15 frames,
   /// failing its regression bound), so the default stays 10.
   int max_iterations = 10;
-  double tolerance = 1e-5;     ///< converged when max_i ‖Δs_i‖ < tolerance [m]
+  /// Converged when the estimated distance of s to the flip-flop's fixed point is below
+  /// tolerance [m]: max_i ‖Δs_i‖ of the last iteration times max(1, ρ/(1 − ρ)), ρ the
+  /// recent ratio of successive steps (the flip-flop converges linearly, so the remaining
+  /// steps form a geometric series); the first iteration's step alone. A bare step test
+  /// (the old rule) says "converged" too early when ρ is near 1, the slow bending modes.
+  /// Measured on the fixtures (test_tracking_stages.cpp) the true distance was within 1.8× of
+  /// the estimate (the ratio still rises in the first iterations) and the last step 3–10×
+  /// below it. Default 0.1 mm: 1/20 of the 2 mm accuracy target and 1/27 of the D435 σ
+  /// (2.7 mm at 0.6 m); iterating closer changed the tracked error by < 0.1 mm (see max_iterations).
+  double tolerance = 1e-4;
   /// Also converged when an iteration lowers the fit energy E (the symmetric system's
   /// objective, see above; also evaluated for kPaper) by less than this fraction of E [-].
   /// 0 disables the test (only `tolerance` then stops the flip-flop). Off by default:
@@ -91,6 +116,7 @@ struct LatticeFitResult {
   FitStatus status = FitStatus::kConverged;
   int iterations = 0;
   double last_change = 0.0;  ///< max node displacement in the last iteration [m]
+  double remaining = 0.0;    ///< estimated distance to the fixed point after the last iteration [m] (see tolerance)
   double energy = 0.0;       ///< fit energy E at the returned s and R [m²]
   bool energy_stop = false;  ///< converged by energy_tolerance (not by tolerance)
   double factor_ms = 0.0;    ///< assembly + numeric factorisation [ms]

@@ -1,0 +1,29 @@
+#pragma once
+/// Tracker option overrides from the environment, for ablations without a rebuild (the
+/// ground-truth, floor and scripted tests call it; unset variables leave the defaults).
+#include <cstdlib>
+
+#include "softbench/tracking/tracker.h"
+
+namespace sb::testing {
+
+/// Diagnostics without a rebuild (ablations; unset = the defaults): SB_TRK_ENERGY_TOL,
+/// SB_TRK_ICP_TOL, SB_TRK_ROUNDS, SB_TRK_FF_CAP, SB_TRK_FF_TOL, SB_TRK_ANDERSON, SB_TRK_GAMMA
+/// (gamma_matched), SB_TRK_GAMMA_OTHER, SB_TRK_LAMBDA (data_weight), SB_TRK_TWO_WAY, SB_TRK_CORR_MAXD, SB_GT_ICP_WITH_KNOWN.
+inline void ApplyEnvOverrides(tracking::TrackerOptions* to) {
+  auto env = [](const char* name) { return std::getenv(name); };
+  if (const char* e = env("SB_GT_ICP_WITH_KNOWN")) to->icp_with_known_nodes = std::atoi(e) != 0;
+  if (const char* e = env("SB_TRK_ENERGY_TOL")) to->fit.energy_tolerance = std::atof(e);
+  if (const char* e = env("SB_TRK_ICP_TOL")) to->icp.tolerance = std::atof(e);
+  if (const char* e = env("SB_TRK_ROUNDS")) to->correspondence_rounds = std::atoi(e);
+  if (const char* e = env("SB_TRK_FF_CAP")) to->fit.max_iterations = std::atoi(e);
+  if (const char* e = env("SB_TRK_FF_TOL")) to->fit.tolerance = std::atof(e);
+  if (const char* e = env("SB_TRK_ANDERSON")) to->fit.anderson_depth = std::atoi(e);
+  if (const char* e = env("SB_TRK_GAMMA")) to->fit.gamma_matched = std::atof(e);
+  if (const char* e = env("SB_TRK_GAMMA_OTHER")) to->fit.gamma_other = std::atof(e);
+  if (const char* e = env("SB_TRK_LAMBDA")) to->fit.data_weight = std::atof(e);
+  if (const char* e = env("SB_TRK_TWO_WAY")) to->correspondences.two_way = std::atoi(e) != 0;
+  if (const char* e = env("SB_TRK_CORR_MAXD")) to->correspondences.max_distance = std::atof(e);
+}
+
+}  // namespace sb::testing
