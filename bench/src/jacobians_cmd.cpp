@@ -3,6 +3,7 @@
 #include "softbench/bench/jacobians.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -21,6 +23,11 @@
 
 #if SOFTBENCH_HAVE_EPISODES
 #include "sim_jacobian.h"
+#include <Eigen/Eigenvalues>
+
+#include "softbench/lattice/arap.h"
+#include "softbench/servo/arap_hessian.h"
+#include "softbench/servo/grasp.h"
 #include "softbench/servo/control.h"
 #include "softbench/servo/partition.h"
 #endif
@@ -93,27 +100,49 @@ void WriteMtx(const std::string& path, const Eigen::MatrixXd& J) {
 }
 
 const char* kMetrics[] = {"rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric", "mean_cos_vs_sim",
-                          "sigma_min", "sigma_max", "ms"};
+                          "sigma_min", "sigma_max", "ms", "rel_err_vs_exact"};
+
+// The reference "numeric": the control loop's 6 m gripper DOFs, but a step and solver
+// tolerance that make it a reference (the loop's {60 it, 1e-7} stops short: measured 0.5
+// relative error vs exact on T2.1, status not_converged).
+servo::NumericJacobianOptions ReferenceNumericOptions() {
+  servo::NumericJacobianOptions n = ControlLoopJacobianOptions().numeric;
+  n.step = 1e-4;
+  n.solve = {1000, 1e-10};
+  return n;
+}
+
+// An extra "numeric" variant with its own step / ARAP solve (study key numeric_checks): shows
+// whether the reference's distance from exact / sim is a step-or-tolerance artefact.
+struct NumericCheck {
+  std::string name;
+  servo::NumericJacobianOptions options;
+};
 
 // The probe: evaluates every variant at the selected servo frames.
 class Comparison {
  public:
-  Comparison(int every, std::vector<int> list, int twists, bool dump, std::string dir, unsigned seed)
-      : every_(every), list_(std::move(list)), K_(twists), dump_(dump), dir_(std::move(dir)), rng_(seed) {}
+  Comparison(int every, std::vector<int> list, int twists, bool dump, std::string dir, unsigned seed,
+             std::vector<NumericCheck> checks, bool hessian_check)
+      : every_(every), list_(std::move(list)), K_(twists), dump_(dump), dir_(std::move(dir)), rng_(seed),
+        checks_(std::move(checks)), hessian_check_(hessian_check) {
+    names_ = VariantNames();
+    if (hessian_check_) names_.push_back("exact_abs");
+    for (const auto& c : checks_) names_.push_back(c.name);
+  }
+  const std::vector<std::string>& Names() const { return names_; }
 
   void operator()(const ServoProbeContext& c) {
     if (every_ > 0 ? c.step % every_ != 0 : !std::binary_search(list_.begin(), list_.end(), c.step)) return;
     const auto& part = *c.partition;
     const int m = part.NumGrippers();
     if (providers_.empty()) {
-      // The reference "numeric": the control loop's 6 m gripper DOFs, but a step and solver
-      // tolerance that make it a reference (the loop's {60 it, 1e-7} stops short: measured
-      // 0.5 relative error vs exact on T2.1, status not_converged).
       servo::JacobianOptions jo = ControlLoopJacobianOptions();
-      jo.numeric.step = 1e-4;
-      jo.numeric.solve = {1000, 1e-10};
+      jo.numeric = ReferenceNumericOptions();
       for (const auto& n : VariantNames())
         if (n != "sim") providers_[n] = servo::MakeJacobian(n, *c.model, part, jo);
+      for (const auto& ck : checks_) providers_[ck.name] = servo::MakeNumericJacobian(*c.model, part, ck.options);
+      arap_.emplace(*c.model, part.AllGripped());
       SimJacobianOptions so;
       so.stiffness_scale = c.scenario->servo.sim_stiffness_scale;
       sim_.emplace(*c.model, part.servoed, *c.samples, *c.p_u, so);
@@ -128,6 +157,7 @@ class Comparison {
     std::map<std::string, servo::JacobianResult> J;
     for (auto& [n, p] : providers_) J[n] = p->Compute(in);
     J["sim"] = sim_->Compute(*c.world);
+    const nlohmann::json hessian = hessian_check_ ? HessianCheck(c, J) : nlohmann::json();
     sim_steps_.push_back(sim_->LastSimSteps());
 
     // K random action-masked twists; rotations scaled by 1/0.1 m so both parts move points alike.
@@ -151,10 +181,13 @@ class Comparison {
     const auto& Js = J["sim"];
     const bool num_ok = Jn.status != servo::JacobianStatus::kNonFinite;
     const bool sim_ok = Js.status != servo::JacobianStatus::kNonFinite;
+    const auto& Je = J["exact"];
+    const bool exact_ok = Je.status != servo::JacobianStatus::kNonFinite;
     nlohmann::json frame{{"step", c.step}, {"time", c.time}, {"sim_settle_steps", sim_->LastSimSteps()},
-                         {"truth_status", truth_ok ? "ok" : "non_finite"}};
+                         {"truth_status", truth_ok ? "ok" : "non_finite"}, {"arap_equilibrium", Equilibrium(c)}};
+    if (hessian_check_) frame["exact_hessian"] = hessian;
     nlohmann::json vars = nlohmann::json::array();
-    for (const auto& n : VariantNames()) {
+    for (const auto& n : names_) {
       const auto& r = J[n];
       const bool ok = r.status != servo::JacobianStatus::kNonFinite && r.J_sp.allFinite() && r.J_sp.size() > 0;
       all_finite_ = all_finite_ && ok;
@@ -172,7 +205,8 @@ class Comparison {
                        {"mean_cos_vs_sim", Num(Mean(cs))},
                        {"sigma_min", Num(ok ? r.sigma_min : NAN)},
                        {"sigma_max", Num(ok ? r.sigma_max : NAN)},
-                       {"ms", Num(r.cost_ms)}};
+                       {"ms", Num(r.cost_ms)},
+                       {"rel_err_vs_exact", Num(ok && exact_ok ? RelErr(r.J_sp, Je.J_sp) : NAN)}};
       for (const char* k : kMetrics) per_variant_[n][k].push_back(v[k].is_number() ? v[k].get<double>() : NAN);
       csv_.NewRow();
       csv_.Add(c.step);
@@ -193,7 +227,7 @@ class Comparison {
 
   nlohmann::json Medians() const {
     nlohmann::json out = nlohmann::json::array();
-    for (const auto& n : VariantNames()) {
+    for (const auto& n : names_) {
       nlohmann::json v{{"name", n}};
       auto it = per_variant_.find(n);
       for (const char* k : kMetrics) v[k] = Num(it == per_variant_.end() ? NAN : Median(it->second.at(k)));
@@ -203,7 +237,7 @@ class Comparison {
   }
 
   CsvTable csv_{{"step", "time_s", "variant", "status", "rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric",
-                 "mean_cos_vs_sim", "sigma_min", "sigma_max", "ms"}};
+                 "mean_cos_vs_sim", "sigma_min", "sigma_max", "ms", "rel_err_vs_exact"}};
   nlohmann::json frames_ = nlohmann::json::array();
   bool all_finite_ = true;
   int grippers_ = 0, servoed_ = 0;
@@ -216,8 +250,104 @@ class Comparison {
   bool dump_;
   std::string dir_;
   std::mt19937_64 rng_;
+  std::vector<NumericCheck> checks_;
+  bool hessian_check_;
+  std::vector<std::string> names_;
   std::map<std::string, std::unique_ptr<servo::JacobianProvider>> providers_;
+  std::optional<lattice::ArapSolver> arap_;
   std::optional<SimJacobian> sim_;
+
+  // Why "exact" can point the wrong way: J = −H_rr⁻¹ H_rg (r = servoed ∪ free, servoed
+  // first) is the response of a MINIMISER only where H_rr ≻ 0; at a tracked shape far from
+  // an ARAP equilibrium (e.g. a rope drooping under gravity, which ARAP does not model) H_rr
+  // can be indefinite and the solve (LDLᵀ with negative pivots) flips the response along
+  // those eigenvectors. Dense, so only for 3 n_r ≤ 3000: the spectrum ends of H_rr, the
+  // count of negative eigenvalues, a dense re-derivation of exact (rel_err_dense_vs_exact:
+  // checks this diagnostic, ~1e-10) and "exact_abs" = the same with |λ| (saddle-free Newton),
+  // added to J so it is compared like any variant.
+  nlohmann::json HessianCheck(const ServoProbeContext& c, std::map<std::string, servo::JacobianResult>& J) const {
+    const auto& part = *c.partition;
+    std::vector<int> r(part.servoed.begin(), part.servoed.end());
+    r.insert(r.end(), part.free.begin(), part.free.end());
+    const std::vector<int> g = part.AllGripped();
+    const int nr = static_cast<int>(r.size()), ng = static_cast<int>(g.size()), ns = static_cast<int>(part.servoed.size());
+    servo::JacobianResult abs;
+    abs.status = servo::JacobianStatus::kSingular;
+    abs.J_sp = Eigen::MatrixXd::Zero(3 * ns, 6 * part.NumGrippers());
+    nlohmann::json out{{"status", "skipped"}};
+    servo::ArapHessian hess(*c.model);
+    if (3 * nr > 3000) {
+      out["status"] = "too_large";
+    } else if (!hess.Assemble(*c.s, *c.R)) {
+      out["status"] = "singular";
+    } else {
+      const auto t0 = std::chrono::steady_clock::now();
+      const Eigen::MatrixXd H(hess.H());
+      Eigen::MatrixXd Hrr(3 * nr, 3 * nr), Hrg(3 * nr, 3 * ng);
+      for (int a = 0; a < nr; ++a) {
+        for (int b = 0; b < nr; ++b) Hrr.block<3, 3>(3 * a, 3 * b) = H.block<3, 3>(3 * r[a], 3 * r[b]);
+        for (int b = 0; b < ng; ++b) Hrg.block<3, 3>(3 * a, 3 * b) = H.block<3, 3>(3 * r[a], 3 * g[b]);
+      }
+      std::vector<Vec3> origins;
+      for (const auto& X : c.X_WG) origins.push_back(X.translation());
+      const Eigen::MatrixXd B = Hrg * servo::GraspMatrix(part, *c.s, origins);
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Hrr + Hrr.transpose()));
+      const Eigen::VectorXd lam = es.eigenvalues();
+      const double lmax = lam.cwiseAbs().maxCoeff();
+      int negative = 0;
+      for (int i = 0; i < lam.size(); ++i) negative += lam[i] < -1e-12 * lmax;
+      Eigen::VectorXd inv(lam.size()), inv_abs(lam.size());
+      bool ok = lmax > 0;
+      for (int i = 0; i < lam.size(); ++i) {
+        const double a = std::abs(lam[i]);
+        ok = ok && a > 1e-14 * lmax;
+        inv[i] = a > 0 ? 1.0 / lam[i] : 0.0;
+        inv_abs[i] = a > 0 ? 1.0 / a : 0.0;
+      }
+      const Eigen::MatrixXd VtB = es.eigenvectors().transpose() * B;
+      const Eigen::MatrixXd Jd = -(es.eigenvectors() * inv.asDiagonal() * VtB).topRows(3 * ns);
+      out = {{"status", ok ? "ok" : "singular"},
+             {"min_eig", Num(lam[0])},
+             {"max_eig", Num(lam[lam.size() - 1])},
+             {"negative_eigs", negative},
+             {"size", 3 * nr},
+             {"rel_err_dense_vs_exact", Num(ok ? RelErr(Jd, J["exact"].J_sp) : NAN)}};
+      if (ok) {
+        abs.J_sp = -(es.eigenvectors() * inv_abs.asDiagonal() * VtB).topRows(3 * ns);
+        abs.status = servo::JacobianStatus::kOk;
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(abs.J_sp);
+        abs.sigma_min = svd.singularValues().minCoeff();
+        abs.sigma_max = svd.singularValues().maxCoeff();
+      }
+      abs.cost_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
+    J["exact_abs"] = abs;
+    return out;
+  }
+
+  // How far the tracked lattice s is from an ARAP equilibrium for its own gripped positions:
+  // "numeric" differentiates the solves started from s, i.e. it is the Jacobian at that
+  // equilibrium, while "exact" linearises at s itself. RMS over the servoed nodes of the
+  // reference solve's displacement, and of a long solve (20000 it, 1e-13 m).
+  nlohmann::json Equilibrium(const ServoProbeContext& c) const {
+    const auto& part = *c.partition;
+    const std::vector<int> g = part.AllGripped();
+    Points sg(3, static_cast<int>(g.size()));
+    for (size_t k = 0; k < g.size(); ++k) sg.col(static_cast<int>(k)) = c.s->col(g[k]);
+    nlohmann::json out;
+    const std::pair<const char*, lattice::ArapSolveOptions> runs[] = {{"reference", ReferenceNumericOptions().solve},
+                                                                      {"long", {20000, 1e-13}}};
+    for (const auto& [key, opt] : runs) {
+      Points e = *c.s;
+      const lattice::ArapSolveResult r = arap_->Solve(sg, &e, nullptr, opt);
+      double ss = 0.0;
+      for (int a : part.servoed) ss += (e.col(a) - c.s->col(a)).squaredNorm();
+      const double rms = part.servoed.empty() ? NAN : std::sqrt(ss / part.servoed.size());
+      out[key] = {{"drift_rms_m", Num(rms)}, {"status", lattice::ToString(r.status)}, {"iterations", r.iterations},
+                  {"last_change_m", Num(r.last_change)}};
+    }
+    return out;
+  }
   Eigen::MatrixXd mask_;
   std::map<std::string, std::map<std::string, std::vector<double>>> per_variant_;
 };
@@ -226,6 +356,8 @@ struct RunSpec {
   std::string name, scenario, frames;
   int twists = 8;
   std::vector<std::string> set;
+  std::vector<NumericCheck> checks;
+  bool hessian_check = false;
 };
 
 // One comparison run; returns the jacobians.json content.
@@ -238,7 +370,7 @@ nlohmann::json RunOne(const RunSpec& r, const JacobiansCommandOptions& o, const 
   std::vector<int> list;
   ParseFrameSpec(r.frames, &every, &list);
   if (r.twists < 1) throw std::invalid_argument(fmt::format("--twists = {}: must be >= 1", r.twists));
-  auto cmp = std::make_shared<Comparison>(every, list, r.twists, o.dump, out, s.seed);
+  auto cmp = std::make_shared<Comparison>(every, list, r.twists, o.dump, out, s.seed, r.checks, r.hessian_check);
   EpisodeOptions eo;
   eo.plots = o.plots;
   eo.figures = false;
@@ -273,6 +405,40 @@ std::vector<std::string> StringList(const YAML::Node& n, const std::string& wher
   return v;
 }
 
+// numeric_checks: [{step: H, max_iterations: N, tolerance: T}, ...] -> variants
+// "numeric_h<H>_it<N>_tol<T>" (per_node false, like the reference).
+std::vector<NumericCheck> ParseNumericChecks(const YAML::Node& n, const std::string& where) {
+  std::vector<NumericCheck> v;
+  if (!n) return v;
+  if (!n.IsSequence()) throw std::invalid_argument(where + ": must be a list of {step, max_iterations, tolerance}");
+  for (const auto& x : n) {
+    if (!x.IsMap()) throw std::invalid_argument(where + "[]: must be a map {step, max_iterations, tolerance}");
+    for (const auto& kv : x) {
+      const auto k = kv.first.as<std::string>();
+      if (k != "step" && k != "max_iterations" && k != "tolerance")
+        throw std::invalid_argument(where + "[]: unknown key '" + k + "' (keys: step, max_iterations, tolerance)");
+    }
+    NumericCheck c;
+    c.options = ReferenceNumericOptions();
+    auto get = [&](const char* key, auto* out) {
+      if (!x[key]) return;
+      try {
+        *out = x[key].as<std::decay_t<decltype(*out)>>();
+      } catch (const YAML::Exception&) {
+        throw std::invalid_argument(fmt::format("{}[].{} = {}: must be a number", where, key, YAML::Dump(x[key])));
+      }
+    };
+    get("step", &c.options.step);
+    get("max_iterations", &c.options.solve.max_iterations);
+    get("tolerance", &c.options.solve.tolerance);
+    c.options.Validate(where);
+    c.name = fmt::format("numeric_h{:g}_it{}_tol{:g}", c.options.step, c.options.solve.max_iterations,
+                         c.options.solve.tolerance);
+    v.push_back(c);
+  }
+  return v;
+}
+
 }  // namespace
 
 int JacobiansCommand(const JacobiansCommandOptions& o) {
@@ -283,8 +449,21 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
   if (root.IsMap() && root["study"]) {
     for (const auto& kv : root) {
       const auto k = kv.first.as<std::string>();
-      if (k != "study" && k != "description" && k != "set" && k != "frames" && k != "twists" && k != "runs")
-        throw std::invalid_argument(path + ": unknown key '" + k + "' (study keys: study, description, set, frames, twists, runs)");
+      if (k != "study" && k != "description" && k != "set" && k != "frames" && k != "twists" && k != "runs" &&
+          k != "numeric_checks" && k != "hessian_check")
+        throw std::invalid_argument(path + ": unknown key '" + k +
+                                    "' (study keys: study, description, set, frames, twists, runs, numeric_checks, "
+                                    "hessian_check)");
+    }
+    const std::vector<NumericCheck> checks = ParseNumericChecks(root["numeric_checks"], path + ": numeric_checks");
+    bool hessian_check = false;
+    if (root["hessian_check"]) {
+      try {
+        hessian_check = root["hessian_check"].as<bool>();
+      } catch (const YAML::Exception&) {
+        throw std::invalid_argument(path + ": hessian_check = " + YAML::Dump(root["hessian_check"]) +
+                                    ": must be true or false");
+      }
     }
     study_name = root["study"].as<std::string>();
     const auto common = StringList(root["set"], path + ": set");
@@ -301,6 +480,8 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
       for (const auto& s : StringList(rn["set"], path + ": runs[" + r.name + "].set")) r.set.push_back(s);
       r.frames = frames;
       r.twists = twists;
+      r.checks = checks;
+      r.hessian_check = hessian_check;
       runs.push_back(r);
     }
   } else {
@@ -320,9 +501,10 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
 
   bool all = true;
   CsvTable study({"run", "scenario", "grippers", "variant", "frames", "rel_err_vs_numeric", "rel_err_vs_sim",
-                  "mean_cos_vs_numeric", "mean_cos_vs_sim", "sigma_min", "ms"});
+                  "mean_cos_vs_numeric", "mean_cos_vs_sim", "sigma_min", "ms", "rel_err_vs_exact"});
   std::string md = fmt::format("# Jacobian study {}\n\nMedians over the evaluated frames.\n\n| run | variant | rel err vs numeric "
-                               "| rel err vs sim | cos vs numeric | cos vs sim | sigma_min | ms |\n|---|---|---|---|---|---|---|---|\n",
+                               "| rel err vs sim | cos vs numeric | cos vs sim | sigma_min | ms | rel err vs exact |\n"
+                               "|---|---|---|---|---|---|---|---|---|\n",
                                study_name);
   for (const auto& r : runs) {
     bool finite = false;
@@ -337,11 +519,13 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
       study.Add(j["grippers"].get<int>());
       study.Add(v["name"].get<std::string>());
       study.Add(static_cast<int>(j["frames"].size()));
-      for (const char* k : {"rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric", "mean_cos_vs_sim", "sigma_min", "ms"})
+      for (const char* k : {"rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric", "mean_cos_vs_sim", "sigma_min", "ms",
+                            "rel_err_vs_exact"})
         study.Add(v[k].is_number() ? v[k].get<double>() : NAN);
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", r.name.empty() ? j["scenario"].get<std::string>() : r.name,
-                        v["name"].get<std::string>(), cell(v["rel_err_vs_numeric"]), cell(v["rel_err_vs_sim"]),
-                        cell(v["mean_cos_vs_numeric"]), cell(v["mean_cos_vs_sim"]), cell(v["sigma_min"]), cell(v["ms"]));
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                        r.name.empty() ? j["scenario"].get<std::string>() : r.name, v["name"].get<std::string>(),
+                        cell(v["rel_err_vs_numeric"]), cell(v["rel_err_vs_sim"]), cell(v["mean_cos_vs_numeric"]),
+                        cell(v["mean_cos_vs_sim"]), cell(v["sigma_min"]), cell(v["ms"]), cell(v["rel_err_vs_exact"]));
     }
     if (o.plots) RunPlotScript("jacobians", dir);
   }

@@ -2,9 +2,14 @@
 // command on the world, stiffness scale acting on the clone only, statuses.
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include "sim_jacobian.h"
+#include "softbench/bench/jacobians.h"
 #include "softbench/sim/sag_study.h"
 
 using namespace sb;
@@ -151,4 +156,33 @@ TEST_CASE("node fit reproduces a lattice deformation through the bindings", "[be
   INFO("max node error " << err << " vs deformation " << size);
   CHECK(err < 0.5 * size);
   CHECK(fit.Nodes(c.p_u).isApprox(c.model->RestNodes()));
+}
+
+// `softbench jacobians` study keys numeric_checks / hessian_check (jacobians.h): bad entries
+// are rejected while the file is parsed, before any episode runs.
+TEST_CASE("jacobians study: numeric_checks and hessian_check are validated up front", "[bench][jacobians]") {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("softbench-jstudy-" + std::to_string(::getpid()) + ".yaml")).string();
+  auto run = [&](const std::string& extra, const std::string& frames) {
+    std::ofstream(path) << "study: t\nframes: \"" << frames << "\"\n" << extra
+                        << "runs:\n  - {name: a, scenario: T2.1}\n";
+    JacobiansCommandOptions o;
+    o.scenario = path;
+    o.out_dir = path + ".out";
+    o.plots = false;
+    return JacobiansCommand(o);
+  };
+  CHECK_THROWS_WITH(run("numeric_checks: [{stepp: 1e-4}]\n", "0"),
+                    Catch::Contains("numeric_checks[]: unknown key 'stepp'"));
+  CHECK_THROWS_WITH(run("numeric_checks: [{step: -1}]\n", "0"), Catch::Contains("numeric_checks") &&
+                                                                    Catch::Contains("step"));
+  CHECK_THROWS_WITH(run("numeric_checks: {step: 1e-4}\n", "0"), Catch::Contains("must be a list"));
+  CHECK_THROWS_WITH(run("numeric_checks: [{max_iterations: lots}]\n", "0"),
+                    Catch::Contains("max_iterations = lots: must be a number"));
+  CHECK_THROWS_WITH(run("hessian_check: maybe\n", "0"), Catch::Contains("hessian_check = maybe: must be true or false"));
+  // Negative control: valid entries pass the parser and the run fails later, on the bad
+  // --frames spec (so the checks above did not fail for an unrelated reason).
+  CHECK_THROWS_WITH(run("numeric_checks: [{step: 1e-5, max_iterations: 100, tolerance: 1e-12}]\nhessian_check: true\n", "x"),
+                    Catch::Contains("--frames = x"));
+  std::filesystem::remove(path);
 }

@@ -7,7 +7,13 @@
 ///                                 cos(J ξ, true settled servoed-node motion of the Bullet
 ///                                 world, by central differences on clones, sim_jacobian.h);
 ///   mean_cos_vs_numeric           the same against J_numeric ξ;
-///   sigma_min, ms                 smallest singular value of J_sp, cost of Compute [ms].
+///   sigma_min, ms                 smallest singular value of J_sp, cost of Compute [ms];
+///   rel_err_vs_exact              ‖J − J_exact‖_F / ‖J_exact‖_F.
+/// Per frame, `arap_equilibrium` {reference, long}: RMS displacement of the servoed nodes [m]
+/// when the ARAP solve with s's own gripped positions starts from s (reference options, and
+/// 20000 it / 1e-13 m), its status and iterations. "numeric" differentiates solves started
+/// from s, so it is the Jacobian at that equilibrium, while "exact" linearises at s: a large
+/// drift means the two answer different questions (not a step or tolerance problem).
 /// "numeric" perturbs the 6 m gripper DOFs like the control loop's, but as a reference: step
 /// 0.1 mm, ARAP solve {1000 it, 1e-10} (the loop's {60 it, 1e-7} does not converge);
 /// "sim" uses servo.sim_stiffness_scale.
@@ -18,6 +24,13 @@
 /// A study file (YAML with a top-level `study:` key, assets/jacobians/) lists runs
 /// {name, scenario, set: [k=v ...]} plus common `set`, `frames`, `twists`; each run writes
 /// out_dir/<name>/ and the study writes study.csv / study.md (median per run × variant).
+/// Optional `numeric_checks: [{step, max_iterations, tolerance}, ...]` adds one "numeric"
+/// variant per entry (named numeric_h<step>_it<N>_tol<tol>; unset keys = the reference's),
+/// to see whether the reference's distance from exact/sim depends on its step or tolerance.
+/// Optional `hessian_check: true` adds per frame `exact_hessian` {status, min_eig, max_eig,
+/// negative_eigs, size, rel_err_dense_vs_exact} of exact's H_rr at s (dense; 3 n_r ≤ 3000)
+/// and a variant "exact_abs" (−H_rr⁻¹H_rg with |λ| for λ: a saddle-free exact), because
+/// exact is a minimiser's response only where H_rr ≻ 0.
 #include <string>
 #include <vector>
 
