@@ -216,11 +216,8 @@ bool ArapHessian::Assemble(const Points& s, const lattice::Rotations& R) {
     // The node's term is symmetric: block (b, a) = block (a, b)ᵀ, so each pair is computed once.
     kernels_->arap_node(beta_.data(), T_.data(), d, &block_pos_[ring_off_[i]], stride_.data(), v);
   }
-  // Finite check as one pass of x·0 sums (NaN iff some x is not finite); Eigen's allFinite()
-  // evaluates x − x into a temporary and cost ~5 % of a servo step.
-  double z = 0.0;
-  for (long k = 0; k < H_.nonZeros(); ++k) z += v[k] * 0.0;
-  return ok && z == 0.0;
+  const Eigen::Map<const Eigen::VectorXd> vals(v, H_.nonZeros());
+  return ok && vals.allFinite();
 }
 
 }  // namespace sb::servo

@@ -106,7 +106,9 @@ ControlCommand ComputeCommand(const Eigen::MatrixXd& J_sp, const Eigen::VectorXd
   const int k = static_cast<int>(T1.cols());
   Eigen::MatrixXd T = Eigen::MatrixXd::Zero(6 * m, k * m);
   for (int l = 0; l < m; ++l) T.block(6 * l, k * l, 6, k) = T1;
-  const Eigen::MatrixXd Jr = J_sp * T;
+  // Full mask: T = I, so J_sp T = J_sp exactly; skip the (3 n_s × 6m × 6m) product.
+  const bool full = o.mask == ActionMask::kFull;
+  const Eigen::MatrixXd Jr = full ? J_sp : Eigen::MatrixXd(J_sp * T);
   // Tall J (3 n_s >> 6 m): a Householder QR first, then the SVD of the small R factor
   // (J = Q R, R = U_R Σ Vᵀ), so the SVD costs O(k³) instead of JacobiSVD's sweeps over 3 n_s rows.
   Eigen::VectorXd rhs;
@@ -131,7 +133,7 @@ ControlCommand ComputeCommand(const Eigen::MatrixXd& J_sp, const Eigen::VectorXd
     inv(a) = (s > o.rcond * cmd.sigma_max && s > 0.0) ? s / (s * s + o.damping * o.damping) : 0.0;
   }
   const Eigen::VectorXd x = svd.matrixV() * (inv.asDiagonal() * (svd.matrixU().transpose() * rhs));
-  const Eigen::VectorXd v = T * x;
+  const Eigen::VectorXd v = full ? x : Eigen::VectorXd(T * x);
   const double ramp = o.ramp_time > 0.0 ? std::clamp(t / o.ramp_time, 0.0, 1.0) : 1.0;
   const double kv = o.gain * ramp;
   const double kw = (o.gain_rotation > 0.0 ? o.gain_rotation : o.gain) * ramp;
