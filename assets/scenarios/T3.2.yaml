@@ -25,12 +25,15 @@ camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
 stop: {duration: 30, threshold: 0.005}
 # One intermediate target: the shape halfway (2.0 s, ~75 deg of roll) along the initial path,
 # servoed before s* (planner, as in S3 / paper section VII-E). Why: the initial shape is ~150 deg
-# of roll from s*, far outside the linearisation of the control law. Servoed directly (paper
-# suite, seed 1, HEAD e28f7c8) the exact-Jacobian law answered the 150 deg error mostly with yaw
-# and pitch (median |w_x|/|w| 0.57 per gripper), the sole twisted edge-on to the camera, tracking
-# drifted (5 -> 46 mm) and the episode stalled at 40 mm true RMSE; the Jacobian was well
-# conditioned throughout (sigma_min >= 0.03; |w| saturated at 0.6 rad/s, like the 0.65 rad/s open-loop legs that tracked fine). With the
-# halfway target each leg is a ~75 deg roll: |w_x|/|w| 0.98, tracking <= 9 mm, converged at
-# 7.1 s (true 69.7 -> 2.0 mm; seeds 2, 3: 2.0, 1.9 mm; ci settings seeds 1-3: 6.9 s, 2.1-2.4 mm). Several targets ([1, 2, 3] s) also converge, but each switch
-# restarts the 2 s gain ramp (9.9 s); the ci suite's 12 s servo cap needs the single one.
+# of roll from s*, far outside the control law's linear range. Servoed directly (full length,
+# seed 1) the exact-Jacobian law answered the 150 deg error mostly with yaw and pitch (median
+# |w_x|/|w| 0.57 per gripper), the sole twisted edge-on to the camera and the tracker lost it
+# (tracking RMSE 5 -> 46-85 mm); the Jacobian stayed well conditioned (sigma_min >= 0.03) and
+# |w| saturated at 0.6 rad/s, like the 0.65 rad/s open-loop legs that tracked fine (<= 6 mm).
+# The outcome after the loss is chaotic: stalled at 40 mm (d40c185), at 73 mm (cfabd28+), or
+# recovered and converged (ci settings, and one later build). With the halfway target each leg
+# is a ~75 deg roll: |w_x|/|w| 0.98, tracking <= 9 mm; full length seeds 1-3 converge at
+# 7.1-7.2 s (true 69.7 -> 2.0, 68.4 -> 2.0, 68.7 -> 1.9 mm), ci settings at 6.8-6.9 s
+# (2.1 / 2.4 / 1.7 mm). Targets [1, 2, 3] s also converge, but each switch restarts the 2 s
+# gain ramp (9.9 s of servo): the ci suite's 12 s cap wants the single target.
 planner: {mode: targets, targets: [2.0], switch_threshold: 0.015}
