@@ -115,7 +115,7 @@ TEST_CASE("Tracker: a rigidly moved noise-free cloud is recovered rigidly", "[tr
 struct Bounds {
   double clean, noisy;
 };
-// Measured (Γ = 1, λ = 0.5; final RMS noise-free / worst noisy seed): held rope 1.15 / 1.39 mm,
+// Measured (LatticeFitOptions::CameraTuned(), Γ = 1, λ = 0.5, as DefaultScript sets; final RMS noise-free / worst noisy seed): held rope 1.15 / 1.39 mm,
 // sheet 1.51 / 1.62, volume 2.19 / 2.27; free rope 17.3 / 13.5 (erratic: 5.6–17 mm across
 // option changes, its slide along the axis is unobservable), sheet 4.37 / 4.76 (last 5
 // frames), volume 3.95 / 4.48 (before, Γ = 0.1, λ = 1: held rope 7.5 / 7.9, free rope 15.2 / 18.7).
@@ -250,6 +250,7 @@ TEST_CASE("Tracker: robustness to dropout, an occluding gripper and a start offs
       {
         // Start 3 cm and 10° off the true reference pose; no deformation, the object still.
         sb::testing::ScriptOptions o;
+        o.tracker.fit = LatticeFitOptions::CameraTuned();
         o.ramp_frames = 0;
         o.hold_frames = 15;
         o.noise.sigma_at_06 = 0.0027;
@@ -290,6 +291,7 @@ TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm within 8 fram
     if (f.name == "volume") continue;
     DYNAMIC_SECTION(f.name) {
       sb::testing::ScriptOptions o;
+      o.tracker.fit = LatticeFitOptions::CameraTuned();
       o.ramp_frames = 0;
       o.hold_frames = 8;
       o.noise.sigma_at_06 = 0.0027;

@@ -48,7 +48,11 @@ struct LatticeRun {
 
   LatticeRun(const std::array<int, 3>& n, const Points& p_u, const std::vector<tracking::GripperPose>& grips)
       : nodes(n), model(Build(n, p_u)) {
-    tracking::LatticeFitOptions fo;  // the tracker's Γ and λ, iterated to convergence
+    tracking::TrackerOptions to;
+    to.gripper_exclusion_radius = 0.03;  // as test_tracking_ground_truth.cpp
+    to.fit = tracking::LatticeFitOptions::CameraTuned();
+    testing::ApplyEnvOverrides(&to);
+    tracking::LatticeFitOptions fo = to.fit;  // the tracker's Γ and λ, iterated to convergence
     fo.max_iterations = 2000;
     fo.tolerance = 1e-7;
     fo.anderson_depth = 5;
@@ -56,9 +60,6 @@ struct LatticeRun {
     fit_vis = std::make_unique<tracking::LatticeFitter>(model, fo);
     fit_known = std::make_unique<tracking::LatticeFitter>(model, fo);
     s_all = s_vis = s_known = model.RestNodes();
-    tracking::TrackerOptions to;
-    to.gripper_exclusion_radius = 0.03;  // as test_tracking_ground_truth.cpp
-    testing::ApplyEnvOverrides(&to);
     clean = std::make_unique<tracking::Tracker>(model, to);
     noisy = std::make_unique<tracking::Tracker>(model, to);
     for (const tracking::GripperPose& g : grips) {

@@ -29,6 +29,7 @@ GtFigures RunGroundTruth(const std::string& name, const testing::GtCase& c, int 
   const lattice::LatticeModel model = lattice::LatticeModel::Build(p_u, lo);
   tracking::TrackerOptions to;
   to.gripper_exclusion_radius = 0.03;
+  to.fit = tracking::LatticeFitOptions::CameraTuned();  // Γ = 1, λ = 0.5; the paper's weights: see below
   testing::ApplyEnvOverrides(&to);  // diagnostics (ground_truth_scene.h); SB_GT_DEBUG: errors near the grippers
   tracking::Tracker clean(model, to), noisy(model, to);
   for (const tracking::GripperPose& g : scene.Grippers()) {
@@ -87,8 +88,8 @@ TEST_CASE("Ground truth: Bullet objects bent and twisted by grippers, rendered, 
       CHECK(f.lost == 0);
       // The issue's targets, on every object and every frame: <= 2 mm RMS noise-free, <= 5 mm
       // with the D435 noise model. Measured (max over the frames, clean / noisy): rope 1.26 /
-      // 2.07 mm, paper 1.24 / 1.18, foam 1.94 / 1.86 (before Γ = 1, λ = 0.5: final 2.80 / 2.70,
-      // 1.69 / 1.67, 3.30 / 2.98). The representation floor of the same frames is 0.13 / 0.16 /
+      // 2.07 mm, paper 1.24 / 1.18, foam 1.93 / 1.86 (with the paper's weights Γ = 0.1, λ = 1,
+      // the defaults: final 2.80 / 2.70, 1.69 / 1.67, 3.30 / 2.98; SB_TRK_GAMMA=0.1 SB_TRK_LAMBDA=1). The representation floor of the same frames is 0.13 / 0.16 /
       // 0.31 mm (test_tracking_floor.cpp).
       CHECK(f.max_clean <= 0.002);
       CHECK(f.max_noisy <= 0.005);

@@ -521,9 +521,10 @@ TEST_CASE("Lattice fit: converged means within tolerance of the fixed point, not
         // An estimate: the step ratio still grows in the early iterations, so it can be low;
         // measured within 1.8× (rope at 1e-3, 9 iterations) and 1.05× at 1e-4.
         CHECK(dist < 2 * tol);
-        // The flip-flop contracts slowly here, so the last step alone underestimates the
-        // distance: a bare step test would have stopped earlier, farther away.
-        CHECK(r.last_change < dist);
+        // On the rope and sheet the flip-flop contracts slowly, so the last step alone
+        // underestimates the distance: a bare step test would have stopped earlier, farther
+        // away. (The volume contracts fast, ρ < 1/2: there the step itself bounds it.)
+        if (f.name != "volume") CHECK(r.last_change < dist);
       }
       // Negative control: stopped by the cap, not converged, and really farther off.
       const LatticeFitResult capped = run(1e-5, 2, &s_cap);

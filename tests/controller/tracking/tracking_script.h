@@ -133,6 +133,7 @@ inline ScriptOptions DefaultScript(const std::string& name) {
   else o.bend = 2.0, o.twist = 2.0;                       // 23° bend, 23° twist
   o.drift_per_frame = Vec3(0.0005, 0.0003, 0.0);
   o.spin_per_frame = 0.002;
+  o.tracker.fit = tracking::LatticeFitOptions::CameraTuned();  // Γ = 1, λ = 0.5 (lattice_fit.h)
   return o;
 }
 

@@ -45,23 +45,22 @@ SparseBackend ParseSparseBackend(const std::string& name, const std::string& fie
 struct LatticeFitOptions {
   TrackingSystem system = TrackingSystem::kSymmetric;
   SparseBackend backend = SparseBackend::kAuto;
-  /// Γ at nodes of tets holding matched points [-]. The paper's 0.1 weakens the ARAP prior
-  /// exactly where the nearest-neighbour targets pull, and their tangential bias (a target
-  /// is the nearest cloud point, up to half a 5 mm voxel off along the surface) then bends
-  /// the lattice: on the engine ground truth (test_tracking_floor.cpp) the tracked error was
-  /// 8–13× the representation floor and mostly tangential. Measured Γ = 1 (uniform, so the
-  /// paper and symmetric systems coincide) with λ = 0.5, noise-free / noisy final RMS:
-  /// Bullet rope 2.80 / 2.70 -> 1.25 / 1.18 mm, paper 1.69 / 1.67 -> 1.25 / 1.18, foam
-  /// 3.30 / 2.98 -> 1.93 / 1.86 (floors 0.13, 0.16, 0.31 mm); synthetic scripts (tracking_script.h,
-  /// noise-free) held rope 7.5 -> 1.15 mm, held volume 2.3 -> 2.2, free sheet 5.4 -> 4.4, free
-  /// volume 4.3 -> 4.0, held sheet 1.29 -> 1.51 (the case that lost); the free rope stays
-  /// erratic (unobservable slide: 5.6–17 mm across settings). Γ = 1, λ = 1: foam 2.09 mm;
-  /// Γ = 0.3, λ = 1: rope / paper / foam 1.87 / 1.30 / 2.46 mm.
-  double gamma_matched = 1.0;
+  /// Γ at nodes of tets holding matched points [-] (paper: 0.1, the default). 0.1 weakens the
+  /// ARAP prior exactly where the nearest-neighbour targets pull, and their tangential bias
+  /// (a target is the nearest cloud point, up to half a 5 mm voxel off along the surface)
+  /// then bends the lattice: on the engine ground truth (test_tracking_floor.cpp) the tracked
+  /// error was 8–20× the representation floor, mostly tangential. `CameraTuned()` (Γ = 1,
+  /// λ = 0.5) measured noise-free / noisy final RMS: Bullet rope 2.80 / 2.70 -> 1.25 / 1.17 mm,
+  /// paper 1.69 / 1.67 -> 1.24 / 1.18, foam 3.30 / 2.98 -> 1.93 / 1.86 (floors 0.13, 0.16,
+  /// 0.31 mm); synthetic scripts (tracking_script.h, noise-free) held rope 7.5 -> 1.15 mm, held
+  /// volume 2.3 -> 2.2, free sheet 5.4 -> 4.4, held sheet 1.29 -> 1.51. Not the default: in
+  /// the bench's T1.2 seed 3 servo episode (tests/bench/test_rope_slip.cpp) it stalled at
+  /// 30.5 mm true RMSE (tracking max 10.3 mm) where the paper's weights converge; see
+  /// controller/tracking/README.md. Γ = 1, λ = 1: foam 2.09 mm; Γ = 0.3, λ = 1: rope / paper /
+  /// foam 1.87 / 1.30 / 2.46 mm.
+  double gamma_matched = 0.1;
   double gamma_other = 1.0;    ///< Γ elsewhere (paper: 1) [-]
-  /// λ on the data term [-] (paper: 1): with Γ = 1, halving λ doubles the prior's weight
-  /// against the biased targets (measured above; λ = 0.25: foam 1.85 but sheet 1.31 mm).
-  double data_weight = 0.5;
+  double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
   /// Flip-flop cap (paper: converges in 5–8). Frames are warm-started from the previous one.
   /// Engine ground truth, tolerance 1e-4: frames within tolerance at the cap of 10: rope 6/32,
   /// paper 4/32, foam 32/32 (cap 20: 13, 32, 32; Anderson depth 5: 32/32 each in 4–5
@@ -107,6 +106,14 @@ struct LatticeFitOptions {
   /// synthetic rope with known nodes + ICP (20 iterations) it tracked worse (7.2 vs 3.2 mm).
   int anderson_depth = 0;
   void Validate(const std::string& prefix = "fit") const;
+  /// Γ = 1 (uniform), λ = 0.5: the weights measured best on the camera ground truth (see
+  /// gamma_matched); the other fields at their defaults.
+  static LatticeFitOptions CameraTuned() {
+    LatticeFitOptions o;
+    o.gamma_matched = 1.0;
+    o.data_weight = 0.5;
+    return o;
+  }
 };
 
 enum class FitStatus { kConverged, kNotConverged, kSolveFailed };
