@@ -85,3 +85,10 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   softbench_add_test(test_rope_slip SOURCES test_rope_slip.cpp LIBS softbench::bench)
   target_compile_definitions(test_rope_slip PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 endif()
+
+# Issue 6 acceptance regression (acc): T3.2's large roll needs its intermediate planner target
+# (ci settings converge; planner off at full length stalls: the negative control).
+if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
+  softbench_add_test(test_large_rotation SOURCES test_large_rotation.cpp LIBS softbench::bench)
+  target_compile_definitions(test_large_rotation PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+endif()
