@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -65,11 +66,23 @@ TEST_CASE("mismatch sweep: sim Jacobian scales 0.1..10 plus the ARAP variants", 
   text << in.rdbuf();
   const SweepSpec s = ParseSweep(text.str(), path, {}, schema_has_scale);
   const SweepPlan p = MakePlan(s);
-  REQUIRE(p.keys == std::vector<std::string>{"servo.jacobian", "servo.sim_stiffness_scale"});
+  REQUIRE(p.keys == std::vector<std::string>{"servo.jacobian", "servo.sim_stiffness_scale", "servo.jacobian_every"});
   CHECK(p.cells.size() == 2 * 7);
-  CHECK(p.cells[5].id == "T2.1_jacobian=exact_s1");  // ~ leaves the scale unset: not in the id
-  CHECK(!p.cells[5].values[1]);
-  CHECK(p.cells[0].id == "T2.1_jacobian=sim_sim_stiffness_scale=0.1_s1");
+  // The ARAP anchors first (a cut-short run still has them); ~ leaves a key unset: not in the id.
+  CHECK(p.cells[0].id == "T2.1_jacobian=exact_s1");
+  CHECK((!p.cells[0].values[1] && !p.cells[0].values[2]));
+  CHECK(p.cells[1].id == "T2.1_jacobian=paper_s1");
+  CHECK(p.cells[2].id == "T2.1_jacobian=sim_sim_stiffness_scale=1_jacobian_every=60_s1");
+  // Every k_model/k_true of the issue, once per scenario, on the sim cells only.
+  std::vector<std::string> scales;
+  for (int i = 0; i < 7; ++i)
+    if (p.cells[i].values[1]) {
+      CHECK(*p.cells[i].values[0] == "sim");
+      scales.push_back(*p.cells[i].values[1]);
+    }
+  std::sort(scales.begin(), scales.end());
+  CHECK(scales == std::vector<std::string>{"0.1", "0.3", "1", "10", "3"});
+  CHECK(p.cells[7].id == "T3.1_jacobian=exact_s1");
 }
 
 TEST_CASE("sweep file validation names file, key path and value", "[bench][sweep]") {
