@@ -7,42 +7,21 @@
 // negative control asserts the robust symptom, the tracking loss, not the status.
 #include <catch2/catch.hpp>
 
-#include <unistd.h>
-
-#include <filesystem>
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
-
-#include "softbench/bench/episode.h"
-#include "softbench/bench/scenario.h"
+#include "episode_run.h"
 
 using namespace sb;
 using namespace sb::bench;
-namespace fs = std::filesystem;
+using sb::bench::testing::Reduction;
 
 namespace {
 
 std::string T32() { return std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T3.2.yaml"; }
 
 nlohmann::json Run(const std::vector<std::string>& sets, const std::string& tag) {
-  std::vector<Override> ov;
-  for (const auto& s : sets) ov.push_back(ParseOverride(s));
-  const Scenario s = LoadScenario(T32(), ov);
-  const fs::path dir = fs::temp_directory_path() / fmt::format("softbench-large-rotation-{}-{}", getpid(), tag);
-  fs::remove_all(dir);
-  EpisodeOptions eo;
-  eo.plots = false;
-  eo.figures = false;
-  nlohmann::json j = RunEpisode(s, dir.string(), eo);
-  fs::remove_all(dir);
-  return j;
-}
-
-double Reduction(const nlohmann::json& j) {
-  const double a = j["shape_rmse_m"]["initial"].get<double>(), b = j["shape_rmse_m"]["final"].get<double>();
-  return 1.0 - b / a;
+  return sb::bench::testing::RunShipped("T3.2", sets, tag);
 }
 
 }  // namespace

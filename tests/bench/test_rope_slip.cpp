@@ -6,44 +6,22 @@
 // it shows this seed really exercises the failure, so the default's pass is not vacuous.
 #include <catch2/catch.hpp>
 
-#include <unistd.h>
-
-#include <filesystem>
-#include <string>
-#include <vector>
-
-#include <fmt/format.h>
-
-#include "softbench/bench/episode.h"
-#include "softbench/bench/scenario.h"
+#include "episode_run.h"
 
 using namespace sb;
 using namespace sb::bench;
-namespace fs = std::filesystem;
+using sb::bench::testing::Reduction;
 
 namespace {
 
 nlohmann::json RunT12Seed3(int rounds) {
   // The ci suite's overrides for T1.2 (assets/suites/ci.yaml), seed 3.
-  std::vector<Override> ov;
-  for (const char* s : {"stop.duration=12", "object.surface_samples=600", "sim.dt=0.016666666666666666",
-                        "stop.threshold=0.008", "seed=3"})
-    ov.push_back(ParseOverride(s));
-  const Scenario s = LoadScenario(std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T1.2.yaml", ov);
-  const fs::path dir = fs::temp_directory_path() / fmt::format("softbench-rope-slip-{}-r{}", getpid(), rounds);
-  fs::remove_all(dir);
   EpisodeOptions eo;
-  eo.plots = false;
-  eo.figures = false;
   eo.linear_correspondence_rounds = rounds;
-  nlohmann::json j = RunEpisode(s, dir.string(), eo);
-  fs::remove_all(dir);
-  return j;
-}
-
-double Reduction(const nlohmann::json& j) {
-  const double a = j["shape_rmse_m"]["initial"].get<double>(), b = j["shape_rmse_m"]["final"].get<double>();
-  return 1.0 - b / a;
+  return sb::bench::testing::RunShipped("T1.2",
+                                        {"stop.duration=12", "object.surface_samples=600",
+                                         "sim.dt=0.016666666666666666", "stop.threshold=0.008", "seed=3"},
+                                        fmt::format("r{}", rounds), eo);
 }
 
 }  // namespace
@@ -73,6 +51,6 @@ TEST_CASE("EpisodeOptions::linear_correspondence_rounds < 1 is rejected", "[acce
   const Scenario s = LoadScenario(std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T1.2.yaml");
   EpisodeOptions eo;
   eo.linear_correspondence_rounds = 0;
-  CHECK_THROWS_AS(RunEpisode(s, (fs::temp_directory_path() / "softbench-rope-slip-bad").string(), eo),
+  CHECK_THROWS_AS(RunEpisode(s, (std::filesystem::temp_directory_path() / "softbench-rope-slip-bad").string(), eo),
                   std::invalid_argument);
 }
