@@ -249,6 +249,14 @@ FitCase MakeFitCase(const ObjectFixture& f) {
   return c;
 }
 
+// Fits c's targets from the rest lattice with options o (no known nodes); s receives the nodes.
+LatticeFitResult FitFromRest(const FitCase& c, const LatticeFitOptions& o, Points* s) {
+  LatticeFitter fitter(c.m, o);
+  *s = c.m.RestNodes();
+  lattice::Rotations R;
+  return fitter.Fit(c.matched, c.targets, Points(3, 0), s, &R);
+}
+
 }  // namespace
 
 TEST_CASE("Lattice fit: rest shape is a fixed point, rigid targets give a rigid lattice", "[tracking][fit]") {
@@ -469,10 +477,7 @@ TEST_CASE("Lattice fit: Anderson acceleration reaches the plain fixed point in f
         o.anderson_depth = depth;
         o.tolerance = 1e-10;
         o.max_iterations = 3000;
-        LatticeFitter fitter(c.m, o);
-        *s = c.m.RestNodes();
-        lattice::Rotations R;
-        return fitter.Fit(c.matched, c.targets, Points(3, 0), s, &R);
+        return FitFromRest(c, o, s);
       };
       Points s_plain, s_aa, s_paper0, s_paper5;
       const LatticeFitResult plain = run(0, TrackingSystem::kSymmetric, &s_plain);
@@ -504,10 +509,7 @@ TEST_CASE("Lattice fit: converged means within tolerance of the fixed point, not
         LatticeFitOptions o;
         o.tolerance = tol;
         o.max_iterations = cap;
-        LatticeFitter fitter(c.m, o);
-        *s = c.m.RestNodes();
-        lattice::Rotations R;
-        return fitter.Fit(c.matched, c.targets, Points(3, 0), s, &R);
+        return FitFromRest(c, o, s);
       };
       Points s_ref, s_tol, s_cap;
       REQUIRE(run(1e-13, 5000, &s_ref).status == FitStatus::kConverged);
