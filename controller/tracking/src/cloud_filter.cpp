@@ -63,15 +63,20 @@ int CloudFilter::Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxe
     return m;
   }
   // Open-addressing hash on the voxel index (relative to the box corner, so all three
-  // indices are small and non-negative), table at most half full.
-  size_t cap = 16;
-  while (cap < 2 * static_cast<size_t>(m)) cap *= 2;
-  if (keys_.size() < cap) {
-    keys_.resize(cap);
-    slot_out_.resize(cap);
-  }
-  std::fill(keys_.begin(), keys_.begin() + cap, int64_t{-1});
+  // indices are small and non-negative), kept at most half full. Sized by the voxel count
+  // (grown by rehashing when it fills), not by the in-box pixel count: the voxels are ~10×
+  // fewer than the pixels, and a table sized for the pixels cost a 0.5 MB clear per frame and
+  // a cache miss per pixel. The output (voxels in order of their first pixel, sums in pixel
+  // order) does not depend on the table size.
   if (counts_.size() < static_cast<size_t>(m)) counts_.resize(m);
+  if (keys_.size() < 1024) {
+    keys_.resize(1024);
+    slot_out_.resize(1024);
+  }
+  size_t cap = keys_.size();
+  std::fill(keys_.begin(), keys_.end(), int64_t{-1});
+  // Fibonacci hashing of the packed key (so a rehash needs only the key).
+  auto hash = [](int64_t key) { return static_cast<size_t>((static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ull) >> 32); };
   const double inv = 1.0 / voxel;
   int nv = 0;
   for (int a = 0; a < m; ++a) {
@@ -80,7 +85,7 @@ int CloudFilter::Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxe
     const int64_t iy = static_cast<int64_t>((p.y() - lo.y()) * inv);
     const int64_t iz = static_cast<int64_t>((p.z() - lo.z()) * inv);
     const int64_t key = ix | (iy << 21) | (iz << 42);
-    size_t h = static_cast<size_t>((ix * 73856093) ^ (iy * 19349663) ^ (iz * 83492791)) & (cap - 1);
+    size_t h = hash(key) & (cap - 1);
     while (keys_[h] != -1 && keys_[h] != key) h = (h + 1) & (cap - 1);
     if (keys_[h] == -1) {
       keys_[h] = key;
@@ -88,6 +93,21 @@ int CloudFilter::Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxe
       out->col(nv) = p;
       counts_[nv] = 1;
       ++nv;
+      if (2 * static_cast<size_t>(nv) > cap) {  // rehash into twice the size
+        const std::vector<int64_t> old_keys(keys_.begin(), keys_.begin() + cap);
+        const std::vector<int> old_slots(slot_out_.begin(), slot_out_.begin() + cap);
+        cap *= 2;
+        keys_.assign(cap, -1);
+        slot_out_.resize(cap);
+        for (size_t k = 0; k < old_keys.size(); ++k) {
+          const int64_t kk = old_keys[k];
+          if (kk == -1) continue;
+          size_t g = hash(kk) & (cap - 1);
+          while (keys_[g] != -1) g = (g + 1) & (cap - 1);
+          keys_[g] = kk;
+          slot_out_[g] = old_slots[k];
+        }
+      }
     } else {
       const int o = slot_out_[h];
       out->col(o) += p;

@@ -53,34 +53,42 @@ Mat3 PolarNewton(const Mat3& F) {
 // means the iteration climbs to the same rotation the SVD gives. Returns false (R
 // unspecified) when the start is too far: the caller then takes the cold polar.
 // The step is mapped to SO(3) by the Cayley transform C(θ) (exactly orthogonal, equal to
-// exp([θ]×) up to O(θ³), so convergence stays quadratic) and the 3×3 system is solved by an
-// unrolled Cholesky: no trigonometry, no library calls in the per-node hot loop.
+// exp([θ]×) up to O(θ³), so convergence stays quadratic) and the 3×3 system is solved by its
+// adjugate: no trigonometry, no library calls in the per-node hot loop.
 bool RefineRotation(const Mat3& F, Mat3* R) {
   for (int it = 0; it < 8; ++it) {
-    const Mat3 M = F * R->transpose();
+    Mat3 M;  // F Rᵀ, unrolled (Eigen emitted a call for the 3×3 product here)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) M(r, c) = F(r, 0) * (*R)(c, 0) + F(r, 1) * (*R)(c, 1) + F(r, 2) * (*R)(c, 2);
     const double v0 = M(2, 1) - M(1, 2), v1 = M(0, 2) - M(2, 0), v2 = M(1, 0) - M(0, 1);
     const double tr = M.trace();
-    // H = tr M · I − sym M, Cholesky H = L Lᵀ; not positive definite: too far from the maximum.
+    // H = tr M · I − sym M, solved by its adjugate (one division, no dependent chain of
+    // divisions and square roots as in a Cholesky); not positive definite (Sylvester: the
+    // leading minors h00, h00 h11 − h10², det H): too far from the maximum.
     const double h00 = tr - M(0, 0), h11 = tr - M(1, 1), h22 = tr - M(2, 2);
     const double h10 = -0.5 * (M(1, 0) + M(0, 1)), h20 = -0.5 * (M(2, 0) + M(0, 2)), h21 = -0.5 * (M(2, 1) + M(1, 2));
-    if (!(h00 > 0)) return false;
-    const double l00 = std::sqrt(h00), l10 = h10 / l00, l20 = h20 / l00;
-    const double d11 = h11 - l10 * l10;
-    if (!(d11 > 0)) return false;
-    const double l11 = std::sqrt(d11), l21 = (h21 - l20 * l10) / l11;
-    const double d22 = h22 - l20 * l20 - l21 * l21;
-    if (!(d22 > 0)) return false;
-    const double l22 = std::sqrt(d22);
-    const double y0 = v0 / l00, y1 = (v1 - l10 * y0) / l11, y2 = (v2 - l20 * y0 - l21 * y1) / l22;
-    const double t2 = y2 / l22, t1 = (y1 - l21 * t2) / l11, t0 = (y0 - l10 * t1 - l20 * t2) / l00;
+    const double c00 = h11 * h22 - h21 * h21, c01 = h20 * h21 - h10 * h22, c02 = h10 * h21 - h11 * h20;
+    const double c11 = h00 * h22 - h20 * h20, c12 = h10 * h20 - h00 * h21, c22 = h00 * h11 - h10 * h10;
+    const double det = h00 * c00 + h10 * c01 + h20 * c02;
+    if (!(h00 > 0 && c22 > 0 && det > 0)) return false;
+    const double inv = 1.0 / det;
+    const double t0 = (c00 * v0 + c01 * v1 + c02 * v2) * inv;
+    const double t1 = (c01 * v0 + c11 * v1 + c12 * v2) * inv;
+    const double t2 = (c02 * v0 + c12 * v1 + c22 * v2) * inv;
     const double a2 = t0 * t0 + t1 * t1 + t2 * t2;
     if (!(a2 < 0.25)) return false;  // |θ| >= 0.5: beyond where one Newton step is trustworthy (also NaN)
     if (a2 > 0) {
       // Cayley: C = I + 2/(1 + |u|²) ([u]× + [u]×²), u = θ/2.
-      const Vec3 u(0.5 * t0, 0.5 * t1, 0.5 * t2);
-      const Mat3 K = Skew(u);
-      const Mat3 C = Mat3::Identity() + (2.0 / (1.0 + u.squaredNorm())) * (K + K * K);
-      *R = C * *R;
+      // [u]×² = u uᵀ − |u|² I, written out (no 3×3 product calls).
+      const double u0 = 0.5 * t0, u1 = 0.5 * t1, u2 = 0.5 * t2, uu = u0 * u0 + u1 * u1 + u2 * u2;
+      const double k = 2.0 / (1.0 + uu);
+      const double C[3][3] = {{1.0 + k * (u0 * u0 - uu), k * (u0 * u1 - u2), k * (u0 * u2 + u1)},
+                              {k * (u1 * u0 + u2), 1.0 + k * (u1 * u1 - uu), k * (u1 * u2 - u0)},
+                              {k * (u2 * u0 - u1), k * (u2 * u1 + u0), 1.0 + k * (u2 * u2 - uu)}};
+      Mat3 Rn;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) Rn(r, c) = C[r][0] * (*R)(0, c) + C[r][1] * (*R)(1, c) + C[r][2] * (*R)(2, c);
+      *R = Rn;
     }
     // Quadratic convergence: after a step of |θ| < 1e-5 rad the remaining error is O(|θ|²)
     // ~ 1e-10 rad, far below what the fit can see (an edge of a few cm moves by < 1e-11 m);
@@ -275,7 +283,7 @@ void LatticeFitter::Analyze() {
   analyzed_ = nf == 0 || solver_->Analyze(A_ff_);
 }
 
-double LatticeFitter::Rotations(const Points& s, bool warm, lattice::Rotations* R) const {
+double LatticeFitter::Rotations(const Points& s, bool warm, bool energy, lattice::Rotations* R) const {
   const lattice::LatticeModel& m = *model_;
   const int nl = m.NumNodes();
   if (static_cast<int>(R->size()) != nl) {
@@ -287,20 +295,29 @@ double LatticeFitter::Rotations(const Points& s, bool warm, lattice::Rotations* 
   const auto& w = m.NeighbourWeights();
   double E = 0.0;
   for (int i = 0; i < nl; ++i) {
-    // F_i = Σ_j w_ij e_ij e^uᵀ_ij (here with the w/2-weighted rest edges: same rotation).
-    Mat3 F = Mat3::Zero();
+    // F_i = Σ_j w_ij e_ij e^uᵀ_ij (here with the w/2-weighted rest edges: same rotation),
+    // e_ij = s_i − s_j split as s_i (Σ_j e^u_ij)ᵀ − Σ_j s_j e^uᵀ_ij: one outer product per
+    // edge, no difference vector (equal up to round-off). The edge lengths ‖e_ij‖² only feed
+    // the energy, so they are summed only when it is asked for.
+    const Vec3 si = s.col(i);
+    double g[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // Σ_j s_j e^uᵀ_ij, row-major
     double sq = 0.0;
     for (int e = off[i]; e < off[i + 1]; ++e) {
-      const Vec3 d = s.col(i) - s.col(idx[e]);
-      F.noalias() += d * rest_edge_.col(e).transpose();
-      sq += 0.5 * w[e] * d.squaredNorm();
+      const double* sj = s.col(idx[e]).data();
+      const double* re = rest_edge_.col(e).data();
+      for (int r = 0; r < 3; ++r) g[3 * r] += sj[r] * re[0], g[3 * r + 1] += sj[r] * re[1], g[3 * r + 2] += sj[r] * re[2];
+      if (energy) sq += 0.5 * w[e] * (si - s.col(idx[e])).squaredNorm();
     }
+    const Vec3 rs = rest_edge_sum_.col(i);
+    Mat3 F;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) F(r, c) = si[r] * rs[c] - g[3 * r + c];
     if (!F.allFinite()) continue;
     Mat3& Ri = (*R)[i];
     if (!options_.fast_rotations) Ri = PolarSvd(F);
     else if (!(warm && RefineRotation(F, &Ri))) Ri = PolarNewton(F);
     // Σ_j (w/2)‖e − R e^u‖² = Σ (w/2)‖e‖² + Σ (w/2)‖e^u‖² − tr(Rᵀ F_i), F_i with full w.
-    E += gamma_[i] * (sq + rest_sq_[i] - 2.0 * (Ri.cwiseProduct(F)).sum());
+    if (energy) E += gamma_[i] * (sq + rest_sq_[i] - 2.0 * (Ri.cwiseProduct(F)).sum());
   }
   return E;
 }
@@ -399,7 +416,7 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   const bool energy_stop = options_.energy_tolerance > 0;
   const bool need_e = energy_stop || depth > 0;
   const bool warm_it = options_.fast_rotations && options_.warm_rotations;
-  double E = Rotations(s_new_, warm, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);
+  double E = Rotations(s_new_, warm, need_e || nf == 0, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);
   if (depth > 0) {
     aa_dg_.resize(3 * nf, depth);
     aa_df_.resize(3 * nf, depth);
@@ -413,8 +430,18 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
     for (int a = 0; a < nf; ++a) {
       const int i = free_[a];
       // b_i = Σ_j (w_ij/2)(γ_i R_i + γ_j R_j) e^u_ij (symmetric), γ_i Σ_j (w_ij/2)(R_i + R_j) e^u_ij (paper).
-      Vec3 nb = Vec3::Zero();
-      for (int e = off[i]; e < off[i + 1]; ++e) nb.noalias() += (sym ? gamma_[idx[e]] : 1.0) * ((*R)[idx[e]] * rest_edge_.col(e));
+      // Unrolled (Eigen left the 3×3 times column products as calls here).
+      double nb0 = 0.0, nb1 = 0.0, nb2 = 0.0;
+      for (int e = off[i]; e < off[i + 1]; ++e) {
+        const double* Rj = (*R)[idx[e]].data();  // column-major
+        const double* re = rest_edge_.col(e).data();
+        const double gj = sym ? gamma_[idx[e]] : 1.0;
+        const double r0 = gj * re[0], r1 = gj * re[1], r2 = gj * re[2];
+        nb0 += Rj[0] * r0 + Rj[3] * r1 + Rj[6] * r2;
+        nb1 += Rj[1] * r0 + Rj[4] * r1 + Rj[7] * r2;
+        nb2 += Rj[2] * r0 + Rj[5] * r1 + Rj[8] * r2;
+      }
+      const Vec3 nb(nb0, nb1, nb2);
       const Vec3 own = (*R)[i] * rest_edge_sum_.col(i);
       const Vec3 bi = sym ? Vec3(gamma_[i] * own + nb) : Vec3(gamma_[i] * (own + nb));
       rhs_.row(a) = (bi + data_rhs_.col(i)).transpose() + rhs_known_.row(a);
@@ -465,7 +492,7 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
         if (th.allFinite()) {
           const Eigen::VectorXd xs = aa_g_ - dG * th;
           for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = xs.segment<3>(3 * a);
-          E = Rotations(s_new_, warm_it, R) + DataEnergy(matched, targets, s_new_);
+          E = Rotations(s_new_, warm_it, true, R) + DataEnergy(matched, targets, s_new_);
           accelerated = E < E_prev;
           if (!accelerated) hist = 0, slot = 0;
         }
@@ -473,7 +500,9 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
     }
     if (!accelerated) {
       for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = x_.row(a).transpose();
-      E = Rotations(s_new_, warm_it, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);
+      // Without the energy stop or Anderson, E is only reported: summed on the last iteration.
+      const bool last = small || it + 1 == options_.max_iterations;
+      E = Rotations(s_new_, warm_it, need_e || last, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);
     }
     if (small) {
       res.status = FitStatus::kConverged;

@@ -68,23 +68,23 @@ void PointGrid::Build(const Points& P, int count, double cell) {
   for (int a = 0; a < 3; ++a) n_[a] = static_cast<int>(std::floor(ext[a] * inv_h_)) + 1;
   const size_t cells = static_cast<size_t>(n_[0]) * n_[1] * n_[2];
   // Counting sort by cell index (x fastest): a run of cells along x is a contiguous range.
+  // Counts, inclusive prefix sums (start_[c] = end of cell c), then a backward fill that
+  // decrements each cell's end to its begin: stable (within a cell the columns stay in
+  // increasing order) and one pass over the cells fewer than a forward fill with a shift.
   start_.assign(cells + 1, 0);
   cell_of_.resize(n);
   for (int j = 0; j < n; ++j) {
     const int c = CellCoord(P(0, j), 0) + n_[0] * (CellCoord(P(1, j), 1) + n_[1] * CellCoord(P(2, j), 2));
     cell_of_[j] = c;
-    ++start_[c + 1];
+    ++start_[c];
   }
-  for (size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
-  // Fill with a running cursor per cell (start_[c] advanced, then shifted back): stable, so
-  // within a cell the columns stay in increasing order.
-  for (int j = 0; j < n; ++j) {
-    const int s = start_[cell_of_[j]]++;
+  for (size_t c = 1; c < cells; ++c) start_[c] += start_[c - 1];
+  start_[cells] = n;
+  for (int j = n - 1; j >= 0; --j) {
+    const int s = --start_[cell_of_[j]];
     index_[s] = j;
     xyz_[3 * s] = P(0, j), xyz_[3 * s + 1] = P(1, j), xyz_[3 * s + 2] = P(2, j);
   }
-  for (size_t c = cells; c > 0; --c) start_[c] = start_[c - 1];
-  start_[0] = 0;
 }
 
 int PointGrid::Nearest(const Vec3& q, double* dist2, double max_dist) const {

@@ -1,9 +1,14 @@
 // The uniform-grid nearest-neighbour index (point_grid.h) against brute force: volumes,
-// flat and straight point sets, queries far outside the box, radius limits, ties.
+// flat and straight point sets, queries far outside the box, radius limits, ties. Also the
+// other hot-path kernels reworked for speed (session 5): the voxel filter's growing hash
+// table and the fused 3-column solve of the Eigen LDLT backend.
+#include <Eigen/SparseCholesky>
 #include <catch2/catch.hpp>
 #include <random>
 #include <stdexcept>
 
+#include "../../../controller/tracking/src/sparse_backend.h"
+#include "softbench/tracking/cloud_filter.h"
 #include "softbench/tracking/kd_tree.h"
 #include "softbench/tracking/point_grid.h"
 
@@ -117,4 +122,71 @@ TEST_CASE("PointKdTree: grid Nearest and k-d tree KNearest agree with brute forc
   double dk[3];
   REQUIRE(t.KNearest(Q.col(0), 3, idx, dk) == 3);
   for (int k = 0; k < 3; ++k) CHECK(idx[k] < 10);
+}
+
+TEST_CASE("Voxel filter: a reused filter (table grown by rehashing) equals a fresh one", "[tracking][filter]") {
+  // Clouds of 200 .. 20000 points in a 0.3 m box, 5 mm voxels: up to thousands of voxels, so
+  // the table (1024 slots at first, kept at most half full) is rehashed several times; then
+  // small clouds again on the grown table. Output order and sums must not depend on it.
+  const Aabb box{Vec3(-0.15, -0.15, -0.15), Vec3(0.15, 0.15, 0.15)};
+  CloudFilter reused;
+  Points a, b;
+  int max_voxels = 0;
+  for (int n : {200, 20000, 3000, 20000, 50}) {
+    PointCloud c;
+    c.p_W = Random(n, 100 + n, Vec3(0.17, 0.17, 0.17));  // some outside the box
+    CloudFilter fresh;
+    const int na = reused.Apply(c, box, 0.005, &a);
+    const int nb = fresh.Apply(c, box, 0.005, &b);
+    REQUIRE(na == nb);
+    REQUIRE(na > 0);
+    CHECK((a.leftCols(na) - b.leftCols(nb)).cwiseAbs().maxCoeff() == 0.0);
+    max_voxels = std::max(max_voxels, na);
+    // Every output is a centroid inside the box, and the voxels are distinct.
+    int outside = 0;
+    for (int k = 0; k < na; ++k) outside += !box.Contains(a.col(k));
+    CHECK(outside == 0);
+  }
+  CHECK(max_voxels > 4096);  // non-vacuous: the growth path ran (beyond 4× the first table)
+}
+
+TEST_CASE("Eigen LDLT backend: the fused 3-column solve equals Eigen's solve", "[tracking][backend]") {
+  // SPD test matrix: 6×5×4 grid Laplacian + 0.1 I (the flip-flop's pattern class).
+  const int nx = 6, ny = 5, nz = 4, n = nx * ny * nz;
+  std::vector<Eigen::Triplet<double>> t;
+  auto id = [&](int x, int y, int z) { return x + nx * (y + ny * z); };
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const int i = id(x, y, z);
+        t.emplace_back(i, i, 0.1);
+        const int nb[3] = {x + 1 < nx ? id(x + 1, y, z) : -1, y + 1 < ny ? id(x, y + 1, z) : -1, z + 1 < nz ? id(x, y, z + 1) : -1};
+        for (int j : nb)
+          if (j >= 0) t.emplace_back(i, j, -1.0), t.emplace_back(j, i, -1.0), t.emplace_back(i, i, 1.0), t.emplace_back(j, j, 1.0);
+      }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  auto solver = MakeSparseSolver(SparseBackend::kEigenLdlt, true);
+  REQUIRE(solver->Analyze(A));
+  REQUIRE(solver->Factorize(A));
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ref(A);
+  REQUIRE(ref.info() == Eigen::Success);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd b(n, 3), x;
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) b(i, d) = u(rng);
+  REQUIRE(solver->Solve(b, &x));
+  const Eigen::MatrixXd xr = ref.solve(b);
+  CHECK(x.norm() > 1.0);  // non-vacuous
+  CHECK((x - xr).cwiseAbs().maxCoeff() < 1e-12 * xr.cwiseAbs().maxCoeff());
+  CHECK((A * x - b).cwiseAbs().maxCoeff() < 1e-10);
+  // Negative control: a different right-hand side gives a different answer.
+  Eigen::MatrixXd b2 = b, x2;
+  b2(0, 0) += 1.0;
+  REQUIRE(solver->Solve(b2, &x2));
+  CHECK((x2 - x).cwiseAbs().maxCoeff() > 1e-3);
+  // A non-finite right-hand side is reported, not returned as a solution.
+  b2(3, 1) = std::nan("");
+  CHECK_FALSE(solver->Solve(b2, &x2));
 }

@@ -158,8 +158,9 @@ class LatticeFitter {
   const LatticeFitOptions& Options() const { return options_; }
 
  private:
-  /// R_i at s (warm: refined from the R_i given); returns the ARAP part of E at (s, R).
-  double Rotations(const Points& s, bool warm, lattice::Rotations* R) const;
+  /// R_i at s (warm: refined from the R_i given); returns the ARAP part of E at (s, R) if
+  /// `energy`, else 0 (the edge lengths are then not summed).
+  double Rotations(const Points& s, bool warm, bool energy, lattice::Rotations* R) const;
   double DataEnergy(const std::vector<int>& matched, const Points& targets, const Points& s) const;
   void Analyze();
 
