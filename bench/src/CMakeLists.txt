@@ -43,14 +43,19 @@ if(SOFTBENCH_HAVE_EPISODES)
   target_link_libraries(softbench_bench PUBLIC softbench_perf_stages)
 endif()
 
-# Provenance baked at configure time (the runtime `git` call takes precedence when it works).
-execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse HEAD
-                OUTPUT_VARIABLE SOFTBENCH_GIT_SHA OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT SOFTBENCH_GIT_SHA)
-  set(SOFTBENCH_GIT_SHA unknown)
-endif()
+# Provenance: the sha + dirty flag the binary was BUILT from (generated/build_info.h, rewritten
+# by cmake/BuildInfo.cmake on every build, touched only when it changes); the run-time `git`
+# call in provenance.cpp adds the source tree's HEAD when the run starts.
+set(SOFTBENCH_BUILD_INFO_H ${CMAKE_BINARY_DIR}/generated/build_info.h)
+add_custom_target(softbench_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${SOFTBENCH_BUILD_INFO_H}
+          -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
+  BYPRODUCTS ${SOFTBENCH_BUILD_INFO_H}
+  COMMENT "softbench build info (git sha)" VERBATIM)
+add_dependencies(softbench_bench softbench_build_info)
+target_include_directories(softbench_bench PRIVATE ${CMAKE_BINARY_DIR}/generated)
 set_source_files_properties(provenance.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SOFTBENCH_VERSION=\"${PROJECT_VERSION}\";SOFTBENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";SOFTBENCH_CONFIGURE_GIT_SHA=\"${SOFTBENCH_GIT_SHA}\";SOFTBENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+  "SOFTBENCH_VERSION=\"${PROJECT_VERSION}\";SOFTBENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";SOFTBENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_compile_definitions(softbench_bench PUBLIC $<$<BOOL:${SOFTBENCH_HAVE_EPISODES}>:SOFTBENCH_HAVE_EPISODES=1>)
 
 add_executable(softbench main.cpp)

@@ -11,14 +11,13 @@
 
 #include <fmt/format.h>
 
+#include "build_info.h"  // generated: SOFTBENCH_BUILD_GIT_SHA, SOFTBENCH_BUILD_GIT_DIRTY
+
 #ifndef SOFTBENCH_VERSION
 #define SOFTBENCH_VERSION "unknown"
 #endif
 #ifndef SOFTBENCH_SOURCE_DIR
 #define SOFTBENCH_SOURCE_DIR "."
-#endif
-#ifndef SOFTBENCH_CONFIGURE_GIT_SHA
-#define SOFTBENCH_CONFIGURE_GIT_SHA "unknown"
 #endif
 #ifndef SOFTBENCH_BUILD_TYPE
 #define SOFTBENCH_BUILD_TYPE "unknown"
@@ -72,9 +71,12 @@ Provenance CollectProvenance() {
   Provenance p;
   p.softbench_version = SOFTBENCH_VERSION;
   const std::string src = SOFTBENCH_SOURCE_DIR;
+  p.build_git_sha = SOFTBENCH_BUILD_GIT_SHA;
+  p.build_git_dirty = SOFTBENCH_BUILD_GIT_DIRTY;
   p.git_sha = Capture(fmt::format("git -C '{}' rev-parse HEAD 2>/dev/null", src));
   if (p.git_sha.empty()) {
-    p.git_sha = SOFTBENCH_CONFIGURE_GIT_SHA;
+    p.git_sha = p.build_git_sha;
+    p.git_dirty = p.build_git_dirty;
   } else {
     p.git_dirty = !Capture(fmt::format("git -C '{}' status --porcelain --untracked-files=no 2>/dev/null", src)).empty();
   }
@@ -97,6 +99,7 @@ Provenance CollectProvenance() {
 
 nlohmann::json ToJson(const Provenance& p) {
   return {{"softbench_version", p.softbench_version}, {"git_sha", p.git_sha},   {"git_dirty", p.git_dirty},
+          {"build_git_sha", p.build_git_sha},         {"build_git_dirty", p.build_git_dirty},
           {"host", p.host},                           {"cpu_model", p.cpu_model}, {"cpu_count", p.cpu_count},
           {"compiler", p.compiler},                   {"build_type", p.build_type},
           {"start_time_utc", p.start_time_utc}};

@@ -7,8 +7,10 @@ namespace sb::bench {
 
 struct Provenance {
   std::string softbench_version;  ///< project version from CMake
-  std::string git_sha;            ///< HEAD at run time (configure-time value if git is unavailable)
-  bool git_dirty = false;         ///< uncommitted changes in the source tree
+  std::string git_sha;            ///< source tree HEAD at run time (the build's sha if git is unavailable)
+  bool git_dirty = false;         ///< uncommitted changes in the source tree at run time
+  std::string build_git_sha;      ///< HEAD when the binary was built ("unknown" outside git)
+  bool build_git_dirty = false;   ///< the build compiled uncommitted changes
   std::string host;               ///< hostname
   std::string cpu_model;          ///< /proc/cpuinfo "model name"
   int cpu_count = 0;              ///< hardware threads
