@@ -243,7 +243,16 @@ class Runner {
     // the servo then chased the slip and stalled at 46 mm true RMSE). Re-matching from the
     // deformed shape (3 rounds) halved the slip there and the episode converged (8.0 mm true,
     // 94 % reduction); other objects keep the paper's single round.
-    if (s_.object.kind == "rope" || s_.object.kind == "string") to.correspondence_rounds = eo_.linear_correspondence_rounds;
+    // They also take a stiffer ARAP prior (scenario tracking.weights = auto: Γ = 1, λ = 2,
+    // tracking::LinearObjectFit() in tracker.h): the paper's Γ = 0.1 let the tracked lattice
+    // drift in the modes the thin rope's surface barely observes, so s* and the servoed
+    // lattice disagreed where the true shapes agreed (T1.3 seed 3: lattice 11.6 mm at true
+    // 2.7 mm, stalled; Γ 1 λ 2: converged, tracking RMSE mean 7.1 -> 3.6 mm).
+    const bool linear = s_.object.kind == "rope" || s_.object.kind == "string";
+    if (linear) to.correspondence_rounds = eo_.linear_correspondence_rounds;
+    const std::string& w = s_.tracking.weights;
+    if (w == "linear" || (w == "auto" && linear)) to.fit = tracking::LinearObjectFit();
+    else if (w == "camera") to.fit = tracking::LatticeFitOptions::CameraTuned();  // "paper": the defaults
     tracker_.emplace(*model_, to, Isometry3::Identity());
 
     // Camera: D435 noise scaled by noise.scale.

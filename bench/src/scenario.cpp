@@ -188,6 +188,11 @@ void Describe(Ar& ar, PlannerSpec& p) {
 }
 
 template <class Ar>
+void Describe(Ar& ar, TrackingSpec& t) {
+  ar.Field("weights", t.weights, OneOf({"auto", "paper", "camera", "linear"}));
+}
+
+template <class Ar>
 void Describe(Ar& ar, Scenario& s) {
   ar.Field("name", s.name);
   ar.Field("description", s.description);
@@ -203,6 +208,7 @@ void Describe(Ar& ar, Scenario& s) {
   ar.Field("sim", s.sim);
   ar.Field("stop", s.stop);
   ar.Field("planner", s.planner);
+  ar.Field("tracking", s.tracking);
 }
 
 namespace {

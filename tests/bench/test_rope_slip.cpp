@@ -1,9 +1,12 @@
 // Issue 6 acceptance regression: T1.2 (rope, partial servoing) seed 3 at the ci suite's
-// settings. With one correspondence round per frame (the paper) the tracked rope slid along
-// its axis (segment lengths 0.8-1.12 x rest while the Bullet rope stayed within 3 %), the
-// servo chased the slip and the episode stalled at 46 mm true RMSE; with the episode's
-// default (3 rounds for linear objects) it converges. The 1-round run is the negative control:
-// it shows this seed really exercises the failure, so the default's pass is not vacuous.
+// settings. With one correspondence round per frame and the paper's ARAP weights (Γ 0.1,
+// λ 1) the tracked rope slid along its axis (segment lengths 0.8-1.12 x rest while the Bullet
+// rope stayed within 3 %), the servo chased the slip and the episode stalled at 46 mm true
+// RMSE. The episode's defaults for linear objects (3 rounds, and since session 5 the stiffer
+// prior of tracking::LinearObjectFit(), Γ 1 λ 2) converge. The 1-round paper-weights run is
+// the negative control: it shows this seed really exercises the failure, so the default's
+// pass is not vacuous. Either fix alone also converges here (3 rounds + paper weights:
+// 8.0 mm true; 1 round + Γ 1 λ 2: 4.6 mm true, tracking max 12.4 mm).
 #include <catch2/catch.hpp>
 
 #include "episode_run.h"
@@ -14,14 +17,15 @@ using sb::bench::testing::Reduction;
 
 namespace {
 
-nlohmann::json RunT12Seed3(int rounds) {
+nlohmann::json RunT12Seed3(int rounds, const std::string& weights = "auto") {
   // The ci suite's overrides for T1.2 (assets/suites/ci.yaml), seed 3.
   EpisodeOptions eo;
   eo.linear_correspondence_rounds = rounds;
   return sb::bench::testing::RunShipped("T1.2",
                                         {"stop.duration=12", "object.surface_samples=600",
-                                         "sim.dt=0.016666666666666666", "stop.threshold=0.008", "seed=3"},
-                                        fmt::format("r{}", rounds), eo);
+                                         "sim.dt=0.016666666666666666", "stop.threshold=0.008", "seed=3",
+                                         "tracking.weights=" + weights},
+                                        fmt::format("r{}-{}", rounds, weights), eo);
 }
 
 }  // namespace
@@ -31,15 +35,17 @@ TEST_CASE("T1.2 seed 3 (ci settings) converges with the linear-object correspond
   INFO(j.dump(2));
   CHECK(EpisodeOptions{}.linear_correspondence_rounds == 3);
   CHECK(j["status"] == "converged");
-  // The ci gate: final true shape RMSE <= 5 mm or >= 90 % reduction (measured 8.0 mm, 94 %).
+  // The ci gate: final true shape RMSE <= 5 mm or >= 90 % reduction (measured 4.6 mm, 96 %;
+  // paper weights: 8.0 mm, 94 %).
   const double fin = j["shape_rmse_m"]["final"].get<double>();
   CHECK((fin <= 0.005 || Reduction(j) >= 0.9));
-  // Slip bounded: measured mean 3.8 mm, max 7.3 mm (1 round: mean 6.6, max 24.5 mm).
-  CHECK(j["tracking_rmse_m"]["max"].get<double>() < 0.015);
+  // Slip bounded: measured mean 2.8 mm, max 5.8 mm (paper weights: mean 3.8, max 7.3 mm;
+  // 1 round + paper weights: mean 6.6, max 24.5 mm).
+  CHECK(j["tracking_rmse_m"]["max"].get<double>() < 0.010);
 }
 
-TEST_CASE("T1.2 seed 3 (ci settings) with one correspondence round slips (negative control)", "[slow][acceptance]") {
-  const nlohmann::json j = RunT12Seed3(1);
+TEST_CASE("T1.2 seed 3 (ci settings) with one round and the paper's weights slips (negative control)", "[slow][acceptance]") {
+  const nlohmann::json j = RunT12Seed3(1, "paper");
   INFO(j.dump(2));
   // Measured: stalled, 129.6 -> 46.2 mm true RMSE (64 %), tracking max 24.5 mm.
   CHECK(j["status"] != "converged");
@@ -53,4 +59,31 @@ TEST_CASE("EpisodeOptions::linear_correspondence_rounds < 1 is rejected", "[acce
   eo.linear_correspondence_rounds = 0;
   CHECK_THROWS_AS(RunEpisode(s, (std::filesystem::temp_directory_path() / "softbench-rope-slip-bad").string(), eo),
                   std::invalid_argument);
+}
+
+TEST_CASE("scenario tracking.weights: default auto, round-trips, bad value names key and value", "[bench][scenario]") {
+  const std::string file = std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T1.2.yaml";
+  const Scenario s = LoadScenario(file);
+  CHECK(s.tracking.weights == "auto");
+  for (const char* w : {"paper", "camera", "linear", "auto"}) {
+    const Scenario o = LoadScenario(file, {ParseOverride(std::string("tracking.weights=") + w)});
+    CHECK(o.tracking.weights == w);
+    CHECK(ToYaml(o).find(std::string("weights: ") + w) != std::string::npos);
+    CHECK(ParseScenario(ToYaml(o), "resolved") == o);
+  }
+  // Negative control: a different value is a different scenario (the comparison sees the field).
+  CHECK_FALSE(LoadScenario(file, {ParseOverride("tracking.weights=paper")}) == s);
+  try {
+    LoadScenario(file, {ParseOverride("tracking.weights=stiff")});
+    FAIL("no exception for tracking.weights=stiff");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("tracking.weights = stiff"));
+    CHECK_THAT(e.what(), Catch::Contains("auto, paper, camera, linear"));
+  }
+  try {
+    LoadScenario(file, {ParseOverride("tracking.wieghts=paper")});
+    FAIL("no exception for tracking.wieghts");
+  } catch (const std::invalid_argument& e) {
+    CHECK_THAT(e.what(), Catch::Contains("tracking.wieghts"));
+  }
 }

@@ -9,7 +9,9 @@ namespace sb::testing {
 
 /// Diagnostics without a rebuild (ablations; unset = the defaults): SB_TRK_ENERGY_TOL,
 /// SB_TRK_ICP_TOL, SB_TRK_ROUNDS, SB_TRK_FF_CAP, SB_TRK_FF_TOL, SB_TRK_ANDERSON, SB_TRK_GAMMA
-/// (gamma_matched), SB_TRK_GAMMA_OTHER, SB_TRK_LAMBDA (data_weight), SB_TRK_TWO_WAY, SB_TRK_CORR_MAXD, SB_GT_ICP_WITH_KNOWN.
+/// (gamma_matched), SB_TRK_GAMMA_OTHER, SB_TRK_LAMBDA (data_weight), SB_TRK_TWO_WAY, SB_TRK_CORR_MAXD, SB_GT_ICP_WITH_KNOWN,
+/// SB_TRK_ICP_PW (icp.point_weight), SB_TRK_ICP_IT (icp.max_iterations), SB_TRK_ICP_P2P (1: point-to-point metric),
+/// SB_TRK_CROP_MARGIN (filter.margin).
 inline void ApplyEnvOverrides(tracking::TrackerOptions* to) {
   auto env = [](const char* name) { return std::getenv(name); };
   if (const char* e = env("SB_GT_ICP_WITH_KNOWN")) to->icp_with_known_nodes = std::atoi(e) != 0;
@@ -24,6 +26,10 @@ inline void ApplyEnvOverrides(tracking::TrackerOptions* to) {
   if (const char* e = env("SB_TRK_LAMBDA")) to->fit.data_weight = std::atof(e);
   if (const char* e = env("SB_TRK_TWO_WAY")) to->correspondences.two_way = std::atoi(e) != 0;
   if (const char* e = env("SB_TRK_CORR_MAXD")) to->correspondences.max_distance = std::atof(e);
+  if (const char* e = env("SB_TRK_ICP_PW")) to->icp.point_weight = std::atof(e);
+  if (const char* e = env("SB_TRK_CROP_MARGIN")) to->filter.margin = std::atof(e);
+  if (const char* e = env("SB_TRK_ICP_IT")) to->icp.max_iterations = std::atoi(e);
+  if (const char* e = env("SB_TRK_ICP_P2P"); e && std::atoi(e) != 0) to->icp.metric = tracking::IcpMetric::kPointToPoint;
 }
 
 }  // namespace sb::testing

@@ -297,7 +297,11 @@ TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm within 8 fram
       o.noise.sigma_at_06 = 0.0027;
       o.start_error.linear() = Eigen::AngleAxisd(10.0 * M_PI / 180, Vec3(0.3, -0.4, 1).normalized()).toRotationMatrix();
       o.start_error.translation() = Vec3(0.03, 0.0, 0.0);
-      CHECK(sb::testing::RunScript(f, o).final_rms < 0.005);
+      const auto r = sb::testing::RunScript(f, o);
+      std::printf("[figures] %-6s start offset 3 cm + 10 deg, RMS per frame [mm]:", f.name.c_str());
+      for (double e : r.rms) std::printf(" %.1f", 1e3 * e);
+      std::printf("\n");
+      CHECK(r.final_rms < 0.005);
     }
   }
 }

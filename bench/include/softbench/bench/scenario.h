@@ -186,6 +186,16 @@ struct PlannerSpec {
   bool operator==(const PlannerSpec&) const = default;
 };
 
+/// Tracker settings of the episode (the controller's lattice/ARAP tracker, controller/tracking).
+struct TrackingSpec {
+  /// ARAP weights (Γ at matched nodes, λ on the data term): "auto" = "linear" for ropes and
+  /// strings, "paper" otherwise; "paper" (Γ 0.1, λ 1), "camera"
+  /// (tracking::LatticeFitOptions::CameraTuned(): Γ 1, λ 0.5), "linear"
+  /// (tracking::LinearObjectFit(): Γ 1, λ 2).
+  std::string weights = "auto";
+  bool operator==(const TrackingSpec&) const = default;
+};
+
 struct Scenario {
   std::string name = "unnamed";
   std::string description;
@@ -201,6 +211,7 @@ struct Scenario {
   SimSpec sim;
   StopSpec stop;
   PlannerSpec planner;
+  TrackingSpec tracking;
   bool operator==(const Scenario&) const = default;
 
   /// Cross-field rules; throws std::invalid_argument naming the key path (prefix "<file>: ").

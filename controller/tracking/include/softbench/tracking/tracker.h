@@ -53,6 +53,27 @@ struct TrackerOptions {
   void Validate(const std::string& prefix = "tracker") const;
 };
 
+/// ARAP weights for gripper-held linear objects (ropes) in servo episodes: Γ = 1 everywhere,
+/// λ = 2 (prior : data 1 : 2, between the paper's 1 : 10 — nearly every rope lattice node is
+/// "matched", so Γ = 0.1 there — and `LatticeFitOptions::CameraTuned()`'s 2 : 1). Rest of the
+/// fit options at their defaults. Why between (bench episodes, measured with the bench's
+/// 3 correspondence rounds, controller/tracking/README.md session 5):
+///  - the paper's weak prior lets the lattice drift in the modes the 1 cm rope's surface
+///    barely observes (slide/twist about the axis, the nodes 1.5 cm off it): T1.3 seed 3
+///    tracking RMSE mean / max 7.1 / 12.3 mm, lattice 11.6 mm at true 2.7 mm, stalled;
+///    Γ 1 λ 2: 3.6 / 6.3 mm, converged.
+///  - CameraTuned's stiff prior lags sudden motion: T1.2 seed 3 (ci settings) at t = 14.0 s
+///    the rope slipped on the table (true RMSE +5 mm in one frame at 0.5 mm gripper motion);
+///    tracking 5.0 -> 14.5 mm, matched points 591 -> 420 (targets beyond the 1 cm rejection),
+///    and the lattice kept a residual it never shed (27 mm lattice at 17 mm true): stalled.
+///    Γ 1 λ 2 follows it (tracking max 5.8 mm, converged at 4.1 mm true).
+inline LatticeFitOptions LinearObjectFit() {
+  LatticeFitOptions o;
+  o.gamma_matched = 1.0;
+  o.data_weight = 2.0;
+  return o;
+}
+
 enum class TrackStatus {
   kOk,            ///< tracked, flip-flop converged
   kNotConverged,  ///< tracked, flip-flop hit its cap (state updated, finite)
