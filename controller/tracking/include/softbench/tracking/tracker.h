@@ -66,7 +66,7 @@ struct TrackerOptions {
 ///    the rope slipped on the table (true RMSE +5 mm in one frame at 0.5 mm gripper motion);
 ///    tracking 5.0 -> 14.5 mm, matched points 591 -> 420 (targets beyond the 1 cm rejection),
 ///    and the lattice kept a residual it never shed (27 mm lattice at 17 mm true): stalled.
-///    Γ 1 λ 2 follows it (tracking max 5.8 mm, converged at 4.1 mm true).
+///    Γ 1 λ 2 follows it (tracking max 5.8 mm, converged at 4.1–4.6 mm true).
 inline LatticeFitOptions LinearObjectFit() {
   LatticeFitOptions o;
   o.gamma_matched = 1.0;
