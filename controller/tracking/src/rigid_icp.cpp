@@ -17,6 +17,8 @@ void IcpOptions::Validate(const std::string& prefix) const {
   if (!(tolerance > 0) || !std::isfinite(tolerance)) InvalidArgument(prefix + ".tolerance", tolerance, "must be finite and > 0 [m]");
   if (!(point_weight >= 0) || !std::isfinite(point_weight))
     InvalidArgument(prefix + ".point_weight", point_weight, "must be finite and >= 0");
+  if (!(coverage_distance > 0) || !std::isfinite(coverage_distance))
+    InvalidArgument(prefix + ".coverage_distance", coverage_distance, "must be finite and > 0 [m]");
   if (min_pairs < 3) InvalidArgument(prefix + ".min_pairs", min_pairs, "must be >= 3");
   if (max_points < 0) InvalidArgument(prefix + ".max_points", max_points, "must be >= 0 (0 = all)");
 }
@@ -34,11 +36,12 @@ IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Po
   res.X = X_init;
   res.ok = true;
   const double maxd2 = o.max_distance * o.max_distance;
+  const double cov2 = o.coverage_distance * o.coverage_distance;
   const int stride = (o.max_points > 0 && count > o.max_points) ? (count + o.max_points - 1) / o.max_points : 1;
   for (int it = 0; it < o.max_iterations; ++it) {
     const Mat3 R = res.X.linear();
     const Vec3 t = res.X.translation();
-    int np = 0;
+    int np = 0, ns = 0, nfar = 0;
     double sse = 0.0;
     Vec3 cx = Vec3::Zero(), cq = Vec3::Zero();
     for (int a = 0; a < count; a += stride) {
@@ -46,6 +49,8 @@ IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Po
       double d2;
       // Radius-limited: a pair beyond max_distance is rejected anyway, so its search can stop early.
       const int j = dst_tree.Nearest(x, &d2, o.max_distance);
+      ++ns;
+      if (j < 0 || d2 > cov2) ++nfar;
       if (j < 0 || d2 > maxd2) continue;
       sc.pair_src[np] = a;
       sc.pair_dst[np] = j;
@@ -55,6 +60,7 @@ IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Po
       cq += dst.col(j);
     }
     res.pairs = np;
+    res.uncovered = ns > 0 ? static_cast<double>(nfar) / ns : 0.0;
     if (np < o.min_pairs) {
       res.ok = false;
       break;

@@ -38,8 +38,24 @@ RestNormals MakeNormals(const lattice::LatticeModel& m, const TrackerOptions& o,
 
 }  // namespace
 
+void RecoveryOptions::Validate(const std::string& prefix) const {
+  icp.Validate(prefix + ".icp");
+  if (!(trigger_gap > 0) || !std::isfinite(trigger_gap))
+    InvalidArgument(prefix + ".trigger_gap", trigger_gap, "must be finite and > 0 [m]");
+  if (!(crop_margin >= 0) || !std::isfinite(crop_margin))
+    InvalidArgument(prefix + ".crop_margin", crop_margin, "must be finite and >= 0 [m]");
+  if (!(fit_margin >= 0) || !std::isfinite(fit_margin))
+    InvalidArgument(prefix + ".fit_margin", fit_margin, "must be finite and >= 0 [m]");
+  if (max_passes < 1) InvalidArgument(prefix + ".max_passes", max_passes, "must be >= 1");
+  if (!(rigid_only_motion >= 0) || !std::isfinite(rigid_only_motion))
+    InvalidArgument(prefix + ".rigid_only_motion", rigid_only_motion, "must be finite and >= 0 [m]");
+  if (!(min_motion >= 0) || !std::isfinite(min_motion))
+    InvalidArgument(prefix + ".min_motion", min_motion, "must be finite and >= 0 [m]");
+}
+
 void TrackerOptions::Validate(const std::string& prefix) const {
   filter.Validate(prefix + ".filter");
+  recovery.Validate(prefix + ".recovery");
   icp.Validate(prefix + ".icp");
   correspondences.Validate(prefix + ".correspondences");
   fit.Validate(prefix + ".fit");
@@ -72,7 +88,10 @@ std::string TrackResult::Report() const {
                 matched_points, visible_points, 100.0 * matched_fraction, icp_iterations, 1e3 * icp_rmse,
                 flipflop_iterations, flipflop_change, ms.total, ms.filter, ms.visibility, ms.icp, ms.correspondences,
                 ms.deformation);
-  return buf;
+  std::string out = buf;
+  if (recovery_passes > 0)
+    out += " [recovery " + std::to_string(recovery_passes) + " passes" + (deformation_skipped ? ", rigid only]" : "]");
+  return out;
 }
 
 Tracker::Tracker(lattice::LatticeModel model, const TrackerOptions& options, const Isometry3& X_WO,
@@ -91,6 +110,7 @@ void Tracker::Reset(const Points& s_c) {
   if (s_c.cols() != model_.NumNodes() || !s_c.allFinite())
     InvalidArgument("s_c.cols", s_c.cols(), "must be a finite 3×" + std::to_string(model_.NumNodes()) + " lattice shape");
   s_c_ = s_c;
+  recovering_ = false;
   R_.clear();
   lattice::ComputeRotations(model_, s_c_, &R_);
   p_c_ = model_.Embed(s_c_);
@@ -127,23 +147,11 @@ std::vector<int> Tracker::NearestNodes(const Vec3& p_W, int k) const {
   return order;
 }
 
-TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::span<const GripperPose> grippers,
-                           const CameraView* view) {
-  const auto t0 = Clock::now();
-  TrackResult r;
-  auto lost = [&](TrackStatus st, std::string why) {
-    r.status = st;
-    r.reason = std::move(why);
-    r.ms.total = Ms(t0, Clock::now());
-    return r;
-  };
-  if (!p_WC.allFinite()) InvalidArgument("p_WC", "non-finite", "the camera centre must be finite");
-  if (cloud_W.Size() == 0) return lost(TrackStatus::kTrackingLost, "empty cloud");
-
-  // 1. Crop to the previous p^c's box + margin, voxelise.
-  Aabb box = BoundingBox(p_c_);
-  box.min.array() -= options_.filter.margin;
-  box.max.array() += options_.filter.margin;
+int Tracker::CropAndIndex(const PointCloud& cloud_W, const Points& p, double margin,
+                          std::span<const GripperPose> grippers, const CameraView* view) {
+  Aabb box = BoundingBox(p);
+  box.min.array() -= margin;
+  box.max.array() += margin;
   PixelRoi roi;
   const bool use_roi = view != nullptr && cloud_W.IsOrganised() && view->K.width == cloud_W.width &&
                        view->K.height == cloud_W.height;
@@ -159,10 +167,59 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
     }
     nd = kept;
   }
+  if (nd >= options_.min_cloud_points) cloud_tree_.Build(d_f_, nd);
+  return nd;
+}
+
+int Tracker::GatherVisible(const Vec3& p_WC) {
+  const int nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);
+  if (p_vis_.cols() < nv) {
+    p_vis_.resize(3, model_.NumPoints());
+    n_vis_.resize(3, model_.NumPoints());
+  }
+  for (int a = 0; a < nv; ++a) {
+    p_vis_.col(a) = p_work_.col(visible_[a]);
+    n_vis_.col(a) = n_c_.col(visible_[a]);
+  }
+  return nv;
+}
+
+double Tracker::CentroidGap(int nd, int nv) const {
+  const Vec3 c_cloud = d_f_.leftCols(nd).rowwise().mean();
+  const Vec3 c_model = p_vis_.leftCols(nv).rowwise().mean();
+  return (c_cloud - c_model).norm();
+}
+
+void Tracker::ApplyRigid(const Isometry3& X) {
+  const Mat3 Rx = X.linear();
+  const Vec3 tx = X.translation();
+  s_work_ = (Rx * s_work_).colwise() + tx;
+  p_work_ = (Rx * p_work_).colwise() + tx;
+  for (auto& Ri : R_work_) Ri = Rx * Ri;
+  n_c_ = Rx * n_c_;
+}
+
+TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::span<const GripperPose> grippers,
+                           const CameraView* view) {
+  const auto t0 = Clock::now();
+  TrackResult r;
+  auto lost = [&](TrackStatus st, std::string why) {
+    r.status = st;
+    r.reason = std::move(why);
+    r.ms.total = Ms(t0, Clock::now());
+    return r;
+  };
+  if (!p_WC.allFinite()) InvalidArgument("p_WC", "non-finite", "the camera centre must be finite");
+  if (cloud_W.Size() == 0) return lost(TrackStatus::kTrackingLost, "empty cloud");
+
+  // 1. Crop to the previous p^c's box + margin, voxelise.
+  // After a recovery frame the estimate may still be a few mm off: a wider crop keeps the
+  // cloud's ends, which observe the remaining slide.
+  const double margin = recovering_ ? std::max(options_.filter.margin, options_.recovery.fit_margin) : options_.filter.margin;
+  int nd = CropAndIndex(cloud_W, p_c_, margin, grippers, view);
   r.cloud_points = nd;
   if (nd < options_.min_cloud_points)
     return lost(TrackStatus::kTrackingLost, std::to_string(nd) + " cloud points in the crop box (all NaN or out of view?)");
-  cloud_tree_.Build(d_f_, nd);
   const auto t1 = Clock::now();
   r.ms.filter = Ms(t0, t1);
 
@@ -222,27 +279,66 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
     }
   }
 
+  bool skip_deformation = false;
   // 3. Rigid ICP of p_v to d_f, applied to s^c, p^c (and the rotations' warm start).
   if (options_.run_icp && (options_.icp_with_known_nodes || nk < 3)) {
     const IcpResult icp = AlignRigid(p_vis_, &n_vis_, nv, d_f_, cloud_tree_, options_.icp, Isometry3::Identity(), &icp_scratch_);
     r.icp_iterations = icp.iterations;
     r.icp_rmse = icp.rmse;
+    r.icp_uncovered = icp.uncovered;
     r.icp_converged = icp.converged;
     if (!icp.ok) return lost(TrackStatus::kTrackingLost, "ICP found " + std::to_string(icp.pairs) + " pairs");
-    const Mat3 Rx = icp.X.linear();
-    const Vec3 tx = icp.X.translation();
-    s_work_ = (Rx * s_work_).colwise() + tx;
-    p_work_ = (Rx * p_work_).colwise() + tx;
-    for (auto& Ri : R_work_) Ri = Rx * Ri;
+    ApplyRigid(icp.X);
+    if (options_.recovery.enabled) {
+      // p_vis_ is the visible set before ICP: move it with the ICP result for the gap.
+      p_vis_.leftCols(nv) = (icp.X.linear() * p_vis_.leftCols(nv)).colwise() + icp.X.translation();
+      r.centroid_gap = CentroidGap(nd, nv);
+    }
+    if (options_.recovery.enabled && r.centroid_gap > options_.recovery.trigger_gap) {
+      const RecoveryOptions& ro = options_.recovery;
+      const Points s_before = s_work_;
+      while (r.recovery_passes < ro.max_passes && r.centroid_gap > ro.trigger_gap) {
+        ++r.recovery_passes;
+        // Wide crop around the current estimate: the far end of the cloud shows the slide.
+        if (CropAndIndex(cloud_W, p_work_, ro.crop_margin, grippers, view) < options_.min_cloud_points) break;
+        int nr = GatherVisible(p_WC);
+        if (nr < options_.min_matched_points) break;
+        const IcpResult rec = AlignRigid(p_vis_, &n_vis_, nr, d_f_, cloud_tree_, ro.icp, Isometry3::Identity(), &icp_scratch_);
+        if (!rec.ok) break;
+        const Points s_pass = s_work_;
+        ApplyRigid(rec.X);
+        // A pass that no longer moves the estimate: the gap left is not a rigid offset.
+        const bool still = (s_work_ - s_pass).colwise().norm().maxCoeff() < ro.min_motion;
+        r.icp_rmse = rec.rmse;
+        r.icp_iterations += rec.iterations;
+        r.icp_converged = rec.converged;
+        // The gap is judged in the normal crop, as the trigger was.
+        nd = CropAndIndex(cloud_W, p_work_, options_.filter.margin, grippers, view);
+        nr = GatherVisible(p_WC);
+        if (nd < options_.min_cloud_points || nr < 1) break;
+        r.centroid_gap = CentroidGap(nd, nr);
+        if (still) break;
+      }
+      // A crop around the recovered estimate for the deformation (a little wider than the
+      // normal one: the estimate may still be a few mm off, and a cut-off end would pull it back).
+      nd = CropAndIndex(cloud_W, p_work_, std::max(options_.filter.margin, ro.fit_margin), grippers, view);
+      r.cloud_points = nd;
+      if (nd < options_.min_cloud_points)
+        return lost(TrackStatus::kTrackingLost, std::to_string(nd) + " cloud points in the recovered crop box");
+      // Rigid-only while the pose is still moving: a gap that rigid motion no longer
+      // reduces is deformation (or a partial view), and the fit below must see it.
+      const double moved = (s_work_ - s_before).colwise().norm().maxCoeff();
+      skip_deformation = ro.rigid_only && r.centroid_gap > ro.trigger_gap && moved > ro.rigid_only_motion;
+    }
     // Visible set after the registration (§IV-B, last paragraph): re-test the rotated normals.
-    n_c_ = Rx * n_c_;
     nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);
   }
   r.ms.icp = Ms(t2, Clock::now());
   r.visible_points = nv;
-  bool converged = false;
+  bool converged = !skip_deformation;
+  r.deformation_skipped = skip_deformation;
 
-  for (int round = 0; round < options_.correspondence_rounds; ++round) {
+  for (int round = 0; round < (skip_deformation ? 0 : options_.correspondence_rounds); ++round) {
     // 4. Correspondences.
     const auto t3 = Clock::now();
     if (round > 0) model_.Embed(s_work_, &p_work_);
@@ -267,6 +363,7 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
 
   s_c_ = s_work_;
   R_ = R_work_;
+  recovering_ = r.recovery_passes > 0;
   model_.Embed(s_c_, &p_c_);
   r.status = converged ? TrackStatus::kOk : TrackStatus::kNotConverged;
   r.ms.total = Ms(t0, Clock::now());

@@ -43,6 +43,15 @@ TrackerOptions ExactOptions() {
 void PrintFigures(const std::string& what, const sb::testing::ScriptResult& r) {
   double max_last = 0;
   for (size_t k = r.rms.size() > 5 ? r.rms.size() - 5 : 0; k < r.rms.size(); ++k) max_last = std::max(max_last, r.rms[k]);
+  double max_unc = 0, max_gap = 0;
+  int rec_frames = 0;
+  for (size_t k = 0; k < r.rms.size(); ++k) {
+    max_unc = std::max(max_unc, r.uncovered[k]);
+    max_gap = std::max(max_gap, r.centroid_gap[k]);
+    rec_frames += r.recovery_passes[k] > 0;
+  }
+  std::printf("[figures] %-44s ICP uncovered max %.3f, centroid gap max %.1f mm, recovery frames %d\n", what.c_str(), max_unc,
+              1e3 * max_gap, rec_frames);
   std::printf("[figures] %-44s final RMS %.2f mm (lattice floor %.2f), max over last 5 frames %.2f mm, lost %d | %s\n",
               what.c_str(), 1e3 * r.final_rms, 1e3 * r.final_floor, 1e3 * max_last, r.lost_frames, r.last_report.c_str());
 }
@@ -281,27 +290,52 @@ TEST_CASE("Tracker: robustness to dropout, an occluding gripper and a start offs
   }
 }
 
-// The volume recovers within 8 frames (asserted in the robustness case: measured < 5 mm from
-// frame 1). The rope and sheet do not: a 3 cm slide along a rope or within a sheet's plane is
-// barely observable from the surface (a tangential offset, ICP and the matches see little of
-// it), so they close it slowly (10.97 / 6.59 mm after 15 frames, from 28.7 / 16.6 mm). Not
-// a lattice floor: a recovery-rate limit of the free, ungripped object.
-TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm within 8 frames (rope, sheet)", "[tracking][tracker][slow][!mayfail]") {
+// The start offset 3 cm + 10° with the large-residual recovery (RecoveryOptions, on here,
+// with a 2 cm crop margin). Without it a free rope / sheet closes a slide along its surface
+// slowly (measured 28.7 -> 14.6 / 16.6 -> 8.5 mm after 8 frames: the 1 cm crop around the
+// offset estimate cuts off the cloud's far end, and the ARAP fit turns the rigid offset into a
+// deformation); with it, rigid-only ICP passes on a 5 cm crop until the cloud and visible
+// model centroids agree. Negative control: the same script with the recovery off does not
+// get under 5 mm.
+TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm by frame 5 with the recovery mode", "[tracking][tracker][slow]") {
   for (const ObjectFixture& f : sb::testing::AllObjects()) {
-    if (f.name == "volume") continue;
     DYNAMIC_SECTION(f.name) {
-      sb::testing::ScriptOptions o;
-      o.tracker.fit = LatticeFitOptions::CameraTuned();
-      o.ramp_frames = 0;
-      o.hold_frames = 8;
-      o.noise.sigma_at_06 = 0.0027;
-      o.start_error.linear() = Eigen::AngleAxisd(10.0 * M_PI / 180, Vec3(0.3, -0.4, 1).normalized()).toRotationMatrix();
-      o.start_error.translation() = Vec3(0.03, 0.0, 0.0);
-      const auto r = sb::testing::RunScript(f, o);
-      std::printf("[figures] %-6s start offset 3 cm + 10 deg, RMS per frame [mm]:", f.name.c_str());
-      for (double e : r.rms) std::printf(" %.1f", 1e3 * e);
-      std::printf("\n");
-      CHECK(r.final_rms < 0.005);
+      auto run = [&](bool recovery) {
+        sb::testing::ScriptOptions o;
+        o.tracker.fit = LatticeFitOptions::CameraTuned();
+        o.tracker.recovery.enabled = recovery;
+        o.tracker.filter.margin = 0.02;
+        o.ramp_frames = 0;
+        o.hold_frames = 8;
+        o.noise.sigma_at_06 = 0.0027;
+        o.start_error.linear() = Eigen::AngleAxisd(10.0 * M_PI / 180, Vec3(0.3, -0.4, 1).normalized()).toRotationMatrix();
+        o.start_error.translation() = Vec3(0.03, 0.0, 0.0);
+        const auto r = sb::testing::RunScript(f, o);
+        std::printf("[figures] %-6s start offset 3 cm + 10 deg, recovery %s, RMS per frame [mm]:", f.name.c_str(),
+                    recovery ? "on " : "off");
+        for (double e : r.rms) std::printf(" %.1f", 1e3 * e);
+        std::printf("\n[figures] %-6s   centroid gap [mm] (recovery passes) per frame:", f.name.c_str());
+        for (size_t k = 0; k < r.rms.size(); ++k) std::printf(" %.1f (%d)", 1e3 * r.centroid_gap[k], r.recovery_passes[k]);
+        std::printf("\n");
+        return r;
+      };
+      const auto on = run(true);
+      CHECK(on.finite);
+      CHECK(on.lost_frames == 0);
+      // Volume: it recovers without the mode (1.3 mm from frame 1); with it, it is WORSE
+      // (3.7–5.0 mm): its aligned centroid gap (~7 mm) is above the trigger, so the rigid
+      // passes keep running. Regression bound ~1.2× measured; see RecoveryOptions.
+      const double bound = f.name == "volume" ? 0.006 : 0.005;
+      for (size_t k = 5; k < on.rms.size(); ++k) {
+        INFO("frame " << k);
+        CHECK(on.rms[k] < bound);
+      }
+      const auto off = run(false);
+      if (f.name != "volume") {
+        // Negative control: the recovery is what closes the slide.
+        CHECK(off.final_rms > 0.005);
+        CHECK(off.final_rms > 1.5 * on.final_rms);
+      }
     }
   }
 }

@@ -27,6 +27,8 @@ struct IcpOptions {
   /// pre-alignment needs far fewer points than the deformation step.
   int max_points = 300;
   double point_weight = 0.1;       ///< point-to-plane only: weight of the point-to-point term [-]
+  /// IcpResult::uncovered counts source points with no target point within this [m].
+  double coverage_distance = 0.01;
   int min_pairs = 6;               ///< fewer pairs than this: stop (result.ok = false)
   void Validate(const std::string& prefix = "icp") const;
 };
@@ -36,6 +38,10 @@ struct IcpResult {
   int iterations = 0;
   int pairs = 0;            ///< pairs used in the last iteration
   double rmse = 0.0;        ///< point-to-point RMS distance of the last pairs [m]
+  /// Fraction of the last iteration's source points with no target point within
+  /// options.coverage_distance: object points the cloud does not cover (a slid estimate's
+  /// overhanging end; ~0 when aligned and unoccluded).
+  double uncovered = 0.0;
   bool converged = false;   ///< step below tolerance before max_iterations
   bool ok = false;          ///< false: too few pairs or a non-finite step (X = the last good one)
 };

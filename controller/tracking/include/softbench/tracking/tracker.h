@@ -28,6 +28,53 @@
 
 namespace sb::tracking {
 
+/// The start-offset recovery of step 3 (issue #4: a start shape a few cm and ~10° off). The
+/// normal path fails there twice: the crop box (previous p^c + 1 cm) cuts off the far end of
+/// the cloud — the only part that shows a slide along a rope or within a sheet's plane — and
+/// the ARAP fit turns the rigid offset it is given into a deformation. The ICP RMS does not
+/// see it (a slide leaves nearest-neighbour distances small: 3–5 mm at the 3 cm + 10° start,
+/// as on aligned frames), so the trigger is the centroid gap. Recovery, only when the gap
+/// after the step-3 ICP exceeds `trigger_gap`: up to `max_passes` times, re-crop with
+/// `crop_margin`, re-select the visible points, run the rigid ICP `icp` (strong
+/// point-to-point term, many iterations) and re-measure the gap in the normal crop; then crop
+/// with `fit_margin` for the deformation, and skip it (`rigid_only`) while the pose is still
+/// moving (a deformation fitted now would absorb the offset). Enabled, a normal frame pays
+/// one centroid sum; disabled, nothing (the default path is bit-identical).
+/// Off by default (measured, session 5): the centroid gap is not specific enough to run on
+/// every frame — a free rope bending without grippers reaches 15–23 mm, a free volume 8–9 mm,
+/// while tracked at 2–4 mm, and recovery there (rigid ICP passes, skipped deformations)
+/// worsened those scripted cases (e.g. free rope noise-free 9.7 mm final). Turn it on when the
+/// start pose is known to be approximate (with filter.margin 2 cm: the gap of an aligned
+/// sheet in a 1 cm crop is ~8–10 mm, in a 2 cm crop ~5 mm). Gripper-held frames (no ICP)
+/// never enter it.
+struct RecoveryOptions {
+  bool enabled = false;
+  /// Centroid gap above which the frame is in recovery [m]: after the step-3 ICP, the
+  /// distance between the centroid of the cropped cloud d_f and that of the visible object
+  /// points (a slid estimate: one end of the cloud cut off, the other end of the model bare).
+  double trigger_gap = 0.006;
+  double crop_margin = 0.05;  ///< crop-box enlargement per side during recovery [m]
+  /// Crop margin (at least filter.margin) for the deformation step of a recovery frame and
+  /// for step 1 of the frame after one [m].
+  double fit_margin = 0.02;
+  int max_passes = 4;         ///< re-crop + ICP passes per frame
+  /// Gap still above the trigger after the passes and the recovery moved a node by more than
+  /// `rigid_only_motion` [m]: no deformation this frame (the pose is still converging). A gap
+  /// that rigid motion no longer reduces is deformation and is fitted as usual.
+  bool rigid_only = true;
+  double rigid_only_motion = 0.002;
+  /// A pass that moves no node by more than this ends the passes [m] (0: always max_passes).
+  double min_motion = 0.0;
+  IcpOptions icp = [] {
+    IcpOptions o;
+    o.max_iterations = 60;
+    o.point_weight = 1.0;
+    o.max_distance = 0.04;
+    return o;
+  }();
+  void Validate(const std::string& prefix = "recovery") const;
+};
+
 struct TrackerOptions {
   CloudFilterOptions filter;
   IcpOptions icp;
@@ -41,6 +88,7 @@ struct TrackerOptions {
   /// from the deformed shape, which lets tangential corrections (a rope sliding along its
   /// axis) propagate from the ends instead of being held by the interior matches.
   int correspondence_rounds = 1;
+  RecoveryOptions recovery;          ///< large-residual recovery of step 3 (see RecoveryOptions)
   int min_cloud_points = 10;         ///< fewer filtered cloud points: tracking_lost
   /// Step 1 also drops cloud points within this distance of a gripper origin in this frame's
   /// poses (the gripper's own points, paper §IV-A) [m]; 0 = off. Only grippers with known
@@ -97,6 +145,11 @@ struct TrackResult {
   int icp_iterations = 0;
   double icp_rmse = 0;         ///< [m]
   bool icp_converged = false;
+  double icp_uncovered = 0;    ///< step-3 ICP: fraction of visible object points with no cloud point within 1 cm
+  /// Recovery passes run this frame (0: a normal frame); icp_rmse is then the last pass's.
+  int recovery_passes = 0;
+  double centroid_gap = 0;     ///< cropped cloud vs visible object centroids after ICP [m] (recovery on only)
+  bool deformation_skipped = false;  ///< recovery left a large residual: rigid update only
   int flipflop_iterations = 0;
   double flipflop_change = 0;  ///< last max node change [m]
   StageTimes ms;
@@ -159,6 +212,15 @@ class Tracker {
     std::vector<int> nodes;
     Points p_G;  // node offsets in the gripper frame
   };
+  // Step 1 around `p` with `margin`: fills d_f_ and cloud_tree_, returns the point count.
+  int CropAndIndex(const PointCloud& cloud_W, const Points& p, double margin, std::span<const GripperPose> grippers,
+                   const CameraView* view);
+  // Visible points of p_work_ (normals n_c_) into visible_, p_vis_, n_vis_; returns the count.
+  int GatherVisible(const Vec3& p_WC);
+  // |centroid(d_f_[0, nd)) - centroid(p_vis_[0, nv))| [m].
+  double CentroidGap(int nd, int nv) const;
+  // Applies a rigid X to the working state (s_work_, p_work_, R_work_, n_c_).
+  void ApplyRigid(const Isometry3& X);
 
   lattice::LatticeModel model_;
   TrackerOptions options_;
@@ -171,6 +233,7 @@ class Tracker {
   // State.
   Points s_c_, p_c_;
   lattice::Rotations R_;
+  bool recovering_ = false;  // the last tracked frame ran a recovery: crop with recovery.fit_margin
   // Scratch.
   Points d_f_, n_c_, p_vis_, n_vis_, p_work_, targets_, s_work_, known_pos_;
   lattice::Rotations R_work_;
