@@ -2,8 +2,8 @@ name: paper
 description: "Every task at full length, 3 seeds"
 seeds: [1, 2, 3]
 # As in ci: the lattice-RMSE threshold sits below the 5 mm true-RMSE gate (the scenarios' own
-# 5 mm thresholds stop with the true RMSE at ~5 mm, a coin flip on the gate); rope tasks keep
-# their tracking-floor 8 mm.
+# 5 mm thresholds stop with the true RMSE at ~5 mm, a coin flip on the gate); rope tasks use
+# 6 mm (below).
 # T2.4 uses the common 3.5 mm here, not ci's 4 mm: ci's 4 mm sits above the two-tracker floor of
 # the ci settings (600 samples, 60 Hz sim: 3.5-3.9 mm). At full length the tracking is better
 # and the floor lies below 3 mm (seeds 1, 2 converge at 3.0 mm: true 3.9, 3.3 mm), while 4 mm
@@ -15,9 +15,12 @@ set: ["stop.threshold=0.0035"]
 gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9}
 timeout: 1800
 episodes:
-  - {scenario: T1.1.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
-  - {scenario: T1.2.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
-  - {scenario: T1.3.yaml, set: ["stop.threshold=0.008"]}  # rope tracking floor
+  # Ropes at 6 mm (the 15x3x3 lattice on a 1 cm rope: tracking floor; rope weights Γ 1, λ 2),
+  # seeds 1-3: converged, true T1.1 5.3-6.6 mm (96-97 %), T1.2 3.9-4.2 mm, T1.3 4.9-5.7 mm (95-96 %);
+  # at 8 mm they stopped at 5.1-8.2 mm true.
+  - {scenario: T1.1.yaml, set: ["stop.threshold=0.006"]}
+  - {scenario: T1.2.yaml, set: ["stop.threshold=0.006"]}
+  - {scenario: T1.3.yaml, set: ["stop.threshold=0.006"]}
   - {scenario: T2.1.yaml}
   - {scenario: T2.2.yaml}
   - {scenario: T2.3.yaml}
