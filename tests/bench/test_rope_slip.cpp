@@ -23,7 +23,7 @@ nlohmann::json RunT12Seed3(int rounds, const std::string& weights = "auto") {
   eo.linear_correspondence_rounds = rounds;
   return sb::bench::testing::RunShipped("T1.2",
                                         {"stop.duration=12", "object.surface_samples=600",
-                                         "sim.dt=0.016666666666666666", "stop.threshold=0.008", "seed=3",
+                                         "sim.dt=0.016666666666666666", "stop.threshold=0.006", "seed=3",
                                          "tracking.weights=" + weights},
                                         fmt::format("r{}-{}", rounds, weights), eo);
 }
@@ -35,8 +35,8 @@ TEST_CASE("T1.2 seed 3 (ci settings) converges with the linear-object correspond
   INFO(j.dump(2));
   CHECK(EpisodeOptions{}.linear_correspondence_rounds == 3);
   CHECK(j["status"] == "converged");
-  // The ci gate: final true shape RMSE <= 5 mm or >= 90 % reduction (measured 4.6 mm, 96 %;
-  // paper weights: 8.0 mm, 94 %).
+  // The ci gate: final true shape RMSE <= 5 mm or >= 90 % reduction (measured at the ci
+  // suite's 6 mm threshold: 3.8 mm, 97 %; at 8 mm 4.6 mm, 96 %; paper weights at 8 mm: 8.0 mm, 94 %).
   const double fin = j["shape_rmse_m"]["final"].get<double>();
   CHECK((fin <= 0.005 || Reduction(j) >= 0.9));
   // Slip bounded: measured mean 2.8 mm, max 5.8 mm (paper weights: mean 3.8, max 7.3 mm;
