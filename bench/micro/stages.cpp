@@ -206,12 +206,21 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
     for (int a = 0; a < n_v; ++a) pv.col(a) = p_prev.col(vis[a]);
     PointKdTree ic, iv;
     long sum = 0;
-    for (int mode = 0; mode < 2; ++mode) {
-      out->push_back({mode == 0 ? "nn_grid" : "nn_kdtree", Measure(reps, [&] {
+    std::vector<int> nn(std::max(n_v, n_f));
+    for (int mode = 0; mode < 3; ++mode) {
+      // nn_grid_batch: the same grid queries through NearestBatch (what the correspondences use).
+      out->push_back({mode == 0 ? "nn_grid" : (mode == 1 ? "nn_kdtree" : "nn_grid_batch"), Measure(reps, [&] {
                         ic.Build(d_f, n_f);
                         iv.Build(pv, n_v);
                         int j;
                         double d2;
+                        if (mode == 2) {
+                          ic.NearestBatch(pv, n_v, nn.data());
+                          for (int a = 0; a < n_v; ++a) sum += nn[a];
+                          iv.NearestBatch(d_f, n_f, nn.data());
+                          for (int k = 0; k < n_f; ++k) sum += nn[k];
+                          return;
+                        }
                         for (int a = 0; a < n_v; ++a) sum += mode == 0 ? ic.Nearest(pv.col(a)) : (ic.KNearest(pv.col(a), 1, &j, &d2), j);
                         for (int k = 0; k < n_f; ++k) sum += mode == 0 ? iv.Nearest(d_f.col(k)) : (iv.KNearest(d_f.col(k), 1, &j, &d2), j);
                       }),

@@ -28,9 +28,13 @@ int FindCorrespondences(const Points& p, const std::vector<int>& visible, const 
   sc->pv_tree.Build(sc->pv, nv);
   sc->sum.leftCols(nv).setZero();
   std::fill(sc->cnt.begin(), sc->cnt.begin() + nv, 0);
-  // Cloud -> visible object points.
+  // Cloud -> visible object points (one batch query: same answers as one by one, faster).
+  if (static_cast<int>(sc->nn_d.size()) < d_count) sc->nn_d.resize(d_count);
+  if (static_cast<int>(sc->nn_v.size()) < nv) sc->nn_v.resize(nv);
+  sc->pv_tree.NearestBatch(d, d_count, sc->nn_d.data());
+  d_tree.NearestBatch(sc->pv, nv, sc->nn_v.data());
   for (int k = 0; k < d_count; ++k) {
-    const int a = sc->pv_tree.Nearest(d.col(k));
+    const int a = sc->nn_d[k];
     sc->sum.col(a) += d.col(k);
     ++sc->cnt[a];
   }
@@ -39,7 +43,7 @@ int FindCorrespondences(const Points& p, const std::vector<int>& visible, const 
   int na = 0;
   for (int a = 0; a < nv; ++a) {
     const Vec3 pa = sc->pv.col(a);
-    const int q = d_tree.Nearest(pa);
+    const int q = sc->nn_v[a];
     Vec3 target = d.col(q);
     if (o.two_way && sc->cnt[a] > 0) target = 0.5 * (target + sc->sum.col(a) / sc->cnt[a]);
     if ((target - pa).squaredNorm() > maxd2) continue;

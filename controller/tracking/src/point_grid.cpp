@@ -36,11 +36,6 @@ double AutoCell(const Vec3& ext, double target) {
 
 }  // namespace
 
-int PointGrid::CellCoord(double x, int a) const {
-  const double c = std::floor((x - origin_[a]) * inv_h_);
-  // Clamped: queries outside the box start from the nearest boundary cell.
-  return c < 0 ? 0 : (c >= n_[a] ? n_[a] - 1 : static_cast<int>(c));
-}
 
 void PointGrid::Build(const Points& P, int count, double cell) {
   const int n = count < 0 ? static_cast<int>(P.cols()) : count;
@@ -169,6 +164,17 @@ int PointGrid::Nearest(const Vec3& q, double* dist2, double max_dist) const {
     }
   }
   return Finish(bi, best, dist2);
+}
+
+void PointGrid::NearestBatch(const Points& Q, int count, int* out, double* dist2, double max_dist) const {
+  const int m = count < 0 ? static_cast<int>(Q.cols()) : count;
+  SB_CHECK(m <= Q.cols());
+  if (m > 0) SB_CHECK(out);
+  // In the given order: bucketing the queries by cell (or 2×2×2 block) and scanning each
+  // bucket's gathered neighbourhood once was measured slower on the tracker's workloads
+  // (about 3 cloud points per visible point's cell, 1 visible point per cloud cell: the sort
+  // costs more than the shared row lookups save; controller/tracking/README.md, session 5b).
+  for (int j = 0; j < m; ++j) out[j] = Nearest(Q.col(j), dist2 ? dist2 + j : nullptr, max_dist);
 }
 
 int PointGrid::Finish(int bi, double best, double* dist2) {

@@ -4,6 +4,7 @@
 // table and the fused 3-column solve of the Eigen LDLT backend.
 #include <Eigen/SparseCholesky>
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <random>
 #include <stdexcept>
 
@@ -189,4 +190,70 @@ TEST_CASE("Eigen LDLT backend: the fused 3-column solve equals Eigen's solve", "
   // A non-finite right-hand side is reported, not returned as a solution.
   b2(3, 1) = std::nan("");
   CHECK_FALSE(solver->Solve(b2, &x2));
+}
+
+TEST_CASE("Point grid: NearestBatch equals Nearest and brute force, ties and far queries included", "[tracking][kdtree][grid]") {
+  // Adversarial set: a 6×5×1 lattice of points exactly on cell-size multiples (queries on
+  // cell faces), every lattice point duplicated further down the columns (exact ties), plus
+  // random points; queries: the lattice points and midpoints (equidistant to 2–4 points),
+  // random ones in the box, and far outside it (10 m, negative and positive).
+  const double h = 0.004;
+  Points P(3, 60 + 200);
+  for (int k = 0; k < 30; ++k) P.col(k) = Vec3((k % 6) * h, (k / 6) * h, 0.0);
+  for (int k = 0; k < 30; ++k) P.col(30 + k) = P.col(29 - k);  // duplicates at higher indices
+  P.rightCols(200) = Random(200, 31, Vec3(0.02, 0.02, 0.01));
+  Points Q(3, 400);
+  for (int k = 0; k < 30; ++k) Q.col(k) = P.col(k), Q.col(30 + k) = P.col(k) + Vec3(0.5 * h, 0.5 * h, 0);
+  Q.middleCols(60, 240) = Random(240, 32, Vec3(0.03, 0.03, 0.015));
+  Q.rightCols(100) = Random(100, 33, Vec3(10, 10, 10));
+  for (double cell : {0.0, h, 0.05})
+    for (double max_dist : {0.0, 0.003})
+      for (int n : {260, 45}) {
+        DYNAMIC_SECTION("cell " << cell << " max_dist " << max_dist << " n " << n) {
+          PointGrid g;
+          g.Build(P, n, cell);
+          std::vector<int> out(Q.cols(), -7);
+          std::vector<double> d2(Q.cols(), -1.0);
+          g.NearestBatch(Q, -1, out.data(), d2.data(), max_dist);
+          int bad_single = 0, bad_brute = 0, found = 0, none = 0;
+          for (int q = 0; q < Q.cols(); ++q) {
+            double ds = -1, db = -1;
+            const int is = g.Nearest(Q.col(q), &ds, max_dist);
+            const int ib = BruteNearest(P, n, Q.col(q), &db, max_dist);
+            bad_single += out[q] != is || (is >= 0 && d2[q] != ds) || (is < 0 && d2[q] != -1.0);
+            bad_brute += out[q] != ib || (ib >= 0 && d2[q] != db);
+            found += out[q] >= 0;
+            none += out[q] < 0;
+          }
+          CHECK(bad_single == 0);
+          CHECK(bad_brute == 0);
+          CHECK(found > 50);                      // non-vacuous
+          if (max_dist > 0) CHECK(none > 90);     // the far queries find nothing within 3 mm
+          // Only the first `count` queries are answered; the rest stay untouched.
+          std::vector<int> part(Q.cols(), -7);
+          g.NearestBatch(Q, 10, part.data(), nullptr, max_dist);
+          CHECK(std::equal(part.begin(), part.begin() + 10, out.begin()));
+          CHECK(std::count(part.begin() + 10, part.end(), -7) == Q.cols() - 10);
+        }
+      }
+  // Negative control: the ties are real (a "last index wins" rule answers the duplicates),
+  // and the comparison sees a difference when the grid holds a different point set.
+  PointGrid g, g2;
+  g.Build(P);
+  g2.Build(P, 59);  // lacks column 59, the duplicate of column 0
+  std::vector<int> a(30), b(30);
+  g.NearestBatch(Q, 30, a.data());
+  g2.NearestBatch(Q, 30, b.data());
+  int ties = 0;
+  for (int q = 0; q < 30; ++q) ties += (P.col(59 - q) - Q.col(q)).squaredNorm() == 0.0 && a[q] == q;  // 59 - q: q's duplicate
+  CHECK(ties == 30);  // every lattice query ties its duplicate; the lower index wins
+  CHECK(a == b);      // dropping a higher-index duplicate changes nothing...
+  g2.Build(P.rightCols(230));  // ...but dropping the originals does
+  g2.NearestBatch(Q, 30, b.data());
+  CHECK(a != b);
+  PointGrid empty;
+  empty.Build(P, 0);
+  std::vector<int> e(5, 3);
+  empty.NearestBatch(Q, 5, e.data());
+  CHECK(std::count(e.begin(), e.end(), -1) == 5);
 }

@@ -26,6 +26,8 @@ struct CorrespondenceScratch {
   Points pv;             ///< gathered visible points (the visible tree indexes these)
   Points sum;            ///< per visible point: sum of the cloud points that chose it
   std::vector<int> cnt;  ///< per visible point: how many chose it
+  std::vector<int> nn_d;  ///< per cloud point: its nearest visible point (batch query)
+  std::vector<int> nn_v;  ///< per visible point: its nearest cloud point (batch query)
   PointKdTree pv_tree;
 };
 

@@ -32,6 +32,12 @@ class PointKdTree {
   /// Index of the nearest column to q and its squared distance [m²]; -1 if the index is
   /// empty. max_dist > 0: only columns within max_dist [m] count (-1 if none; cheaper).
   int Nearest(const Vec3& q, double* dist2 = nullptr, double max_dist = 0.0) const { return grid_.Nearest(q, dist2, max_dist); }
+  /// Nearest for the first `count` columns of Q (all if count < 0) at once: out[j] (and
+  /// dist2[j] if dist2) exactly as Nearest(Q.col(j), ...) gives them, faster (see
+  /// PointGrid::NearestBatch). out (and dist2) hold count slots.
+  void NearestBatch(const Points& Q, int count, int* out, double* dist2 = nullptr, double max_dist = 0.0) const {
+    grid_.NearestBatch(Q, count, out, dist2, max_dist);
+  }
   /// Up to k nearest (sorted by distance); returns how many were found. idx/dist2 hold k slots.
   int KNearest(const Vec3& q, int k, int* idx, double* dist2) const;
 

@@ -34,10 +34,23 @@ class PointGrid {
   /// (or the grid is empty), *dist2 then unchanged.
   int Nearest(const Vec3& q, double* dist2 = nullptr, double max_dist = 0.0) const;
 
+  /// Nearest(Q.col(j), &dist2[j], max_dist) for j < count (all columns if count < 0), into
+  /// out[j] (dist2 may be null; else dist2[j] is left unchanged where out[j] = -1): the SAME
+  /// answers (index, ties, squared distance bit for bit).
+  /// Queries in the given order (bucketing them by cell measured slower, see the .cpp).
+  /// Queries must be finite.
+  void NearestBatch(const Points& Q, int count, int* out, double* dist2 = nullptr, double max_dist = 0.0) const;
+
   static constexpr double kCellsPerPoint = 8.0;
 
  private:
-  int CellCoord(double x, int axis) const;
+  /// Clamped: queries outside the box start from the nearest boundary cell. Inline and by
+  /// truncation (c ≥ 0 there, so truncation is floor; negatives clamp to 0 either way): the
+  /// same cells as std::floor, which GCC -O2 expands to ~10 instructions without SSE4.1.
+  int CellCoord(double x, int a) const {
+    const double c = (x - origin_[a]) * inv_h_;
+    return !(c >= 0) ? 0 : (c >= n_[a] ? n_[a] - 1 : static_cast<int>(c));
+  }
   static int Finish(int bi, double best, double* dist2);
 
   Vec3 origin_ = Vec3::Zero();
