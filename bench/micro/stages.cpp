@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -20,6 +21,23 @@
 
 namespace sb::bench {
 namespace {
+
+// FNV-1a over the bits of a matrix: old and new builds must print the same (bit-identical).
+template <class M>
+std::string BitsHash(const M& m) {
+  uint64_t h = 1469598103934665603ull;
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      const double v = m(i, j);
+      unsigned char b[sizeof v];
+      std::memcpy(b, &v, sizeof v);
+      for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+    }
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
 
 double CpuMs() {
   timespec ts;
@@ -197,7 +215,7 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
                     n_a = FindCorrespondences(p_prev, vis, d_f, n_f, tree, to.correspondences, &matched, &targets, &cs);
                   }),
                   ""});
-  out->back().note = std::to_string(n_a) + " of " + std::to_string(n_v) + " visible matched";
+  out->back().note = std::to_string(n_a) + " of " + std::to_string(n_v) + " visible matched, hash " + BitsHash(targets.leftCols(n_a));
   // The nearest-neighbour index on the correspondence workload (build over the cloud and over
   // the visible points, every visible point -> cloud, every cloud point -> visible): the grid
   // (PointKdTree::Nearest) against nanoflann's k-d tree (KNearest with k = 1), same answers.
@@ -256,7 +274,7 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
                                       [&] { tracker.Reset(sc.s_prev); }),
                   ""});
   out->back().note = std::string(ToString(tr.status)) + ", " + std::to_string(tr.cloud_points) + " cloud pts, " +
-                     std::to_string(tr.matched_points) + " matched";
+                     std::to_string(tr.matched_points) + " matched, hash " + BitsHash(tracker.LatticeShape());
   if (tr.status == TrackStatus::kTrackingLost || tr.status == TrackStatus::kSolveFailed)
     throw std::runtime_error("perf: synthetic tracking failed: " + tr.reason);
 }
