@@ -40,15 +40,16 @@ RestNormals MakeNormals(const lattice::LatticeModel& m, const TrackerOptions& o,
 
 void RecoveryOptions::Validate(const std::string& prefix) const {
   icp.Validate(prefix + ".icp");
-  if (!(trigger_gap > 0) || !std::isfinite(trigger_gap))
-    InvalidArgument(prefix + ".trigger_gap", trigger_gap, "must be finite and > 0 [m]");
   if (!(crop_margin >= 0) || !std::isfinite(crop_margin))
     InvalidArgument(prefix + ".crop_margin", crop_margin, "must be finite and >= 0 [m]");
   if (!(fit_margin >= 0) || !std::isfinite(fit_margin))
     InvalidArgument(prefix + ".fit_margin", fit_margin, "must be finite and >= 0 [m]");
   if (max_passes < 1) InvalidArgument(prefix + ".max_passes", max_passes, "must be >= 1");
-  if (!(rigid_only_motion >= 0) || !std::isfinite(rigid_only_motion))
-    InvalidArgument(prefix + ".rigid_only_motion", rigid_only_motion, "must be finite and >= 0 [m]");
+  if (!(settle_motion >= 0) || !std::isfinite(settle_motion))
+    InvalidArgument(prefix + ".settle_motion", settle_motion, "must be finite and >= 0 [m]");
+  if (max_frames < 1) InvalidArgument(prefix + ".max_frames", max_frames, "must be >= 1");
+  if (min_frames < 1 || min_frames > max_frames)
+    InvalidArgument(prefix + ".min_frames", min_frames, "must be in [1, max_frames]");
   if (!(min_motion >= 0) || !std::isfinite(min_motion))
     InvalidArgument(prefix + ".min_motion", min_motion, "must be finite and >= 0 [m]");
 }
@@ -111,6 +112,8 @@ void Tracker::Reset(const Points& s_c) {
     InvalidArgument("s_c.cols", s_c.cols(), "must be a finite 3×" + std::to_string(model_.NumNodes()) + " lattice shape");
   s_c_ = s_c;
   recovering_ = false;
+  starting_ = true;
+  start_frames_ = 0;
   R_.clear();
   lattice::ComputeRotations(model_, s_c_, &R_);
   p_c_ = model_.Embed(s_c_);
@@ -182,12 +185,6 @@ int Tracker::GatherVisible(const Vec3& p_WC) {
     n_vis_.col(a) = n_c_.col(visible_[a]);
   }
   return nv;
-}
-
-double Tracker::CentroidGap(int nd, int nv) const {
-  const Vec3 c_cloud = d_f_.leftCols(nd).rowwise().mean();
-  const Vec3 c_model = p_vis_.leftCols(nv).rowwise().mean();
-  return (c_cloud - c_model).norm();
 }
 
 void Tracker::ApplyRigid(const Isometry3& X) {
@@ -289,35 +286,27 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
     r.icp_converged = icp.converged;
     if (!icp.ok) return lost(TrackStatus::kTrackingLost, "ICP found " + std::to_string(icp.pairs) + " pairs");
     ApplyRigid(icp.X);
-    if (options_.recovery.enabled) {
-      // p_vis_ is the visible set before ICP: move it with the ICP result for the gap.
-      p_vis_.leftCols(nv) = (icp.X.linear() * p_vis_.leftCols(nv)).colwise() + icp.X.translation();
-      r.centroid_gap = CentroidGap(nd, nv);
-    }
-    if (options_.recovery.enabled && r.centroid_gap > options_.recovery.trigger_gap) {
+    // Not with >= 3 known nodes (icp_with_known_nodes): the grippers already fix the pose.
+    if (options_.recovery.enabled && starting_ && nk < 3) {
+      // Start phase (after construction / Reset, until the pose settles): the start shape may
+      // be a few cm off, which the normal crop hides (see RecoveryOptions).
       const RecoveryOptions& ro = options_.recovery;
       const Points s_before = s_work_;
-      while (r.recovery_passes < ro.max_passes && r.centroid_gap > ro.trigger_gap) {
+      while (r.recovery_passes < ro.max_passes) {
         ++r.recovery_passes;
         // Wide crop around the current estimate: the far end of the cloud shows the slide.
         if (CropAndIndex(cloud_W, p_work_, ro.crop_margin, grippers, view) < options_.min_cloud_points) break;
-        int nr = GatherVisible(p_WC);
+        const int nr = GatherVisible(p_WC);
         if (nr < options_.min_matched_points) break;
         const IcpResult rec = AlignRigid(p_vis_, &n_vis_, nr, d_f_, cloud_tree_, ro.icp, Isometry3::Identity(), &icp_scratch_);
         if (!rec.ok) break;
         const Points s_pass = s_work_;
         ApplyRigid(rec.X);
-        // A pass that no longer moves the estimate: the gap left is not a rigid offset.
-        const bool still = (s_work_ - s_pass).colwise().norm().maxCoeff() < ro.min_motion;
         r.icp_rmse = rec.rmse;
         r.icp_iterations += rec.iterations;
         r.icp_converged = rec.converged;
-        // The gap is judged in the normal crop, as the trigger was.
-        nd = CropAndIndex(cloud_W, p_work_, options_.filter.margin, grippers, view);
-        nr = GatherVisible(p_WC);
-        if (nd < options_.min_cloud_points || nr < 1) break;
-        r.centroid_gap = CentroidGap(nd, nr);
-        if (still) break;
+        // A pass that no longer moves the estimate: the rigid pose has converged.
+        if ((s_work_ - s_pass).colwise().norm().maxCoeff() < ro.min_motion) break;
       }
       // A crop around the recovered estimate for the deformation (a little wider than the
       // normal one: the estimate may still be a few mm off, and a cut-off end would pull it back).
@@ -325,10 +314,11 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
       r.cloud_points = nd;
       if (nd < options_.min_cloud_points)
         return lost(TrackStatus::kTrackingLost, std::to_string(nd) + " cloud points in the recovered crop box");
-      // Rigid-only while the pose is still moving: a gap that rigid motion no longer
-      // reduces is deformation (or a partial view), and the fit below must see it.
-      const double moved = (s_work_ - s_before).colwise().norm().maxCoeff();
-      skip_deformation = ro.rigid_only && r.centroid_gap > ro.trigger_gap && moved > ro.rigid_only_motion;
+      // Rigid-only while the pose is still moving (a deformation fitted now would absorb the
+      // offset); a frame whose passes moved no node by more than settle_motion ends the phase.
+      r.recovery_motion = (s_work_ - s_before).colwise().norm().maxCoeff();
+      // (Never with known nodes: the fit is what holds them at the gripper positions.)
+      skip_deformation = ro.rigid_only && nk == 0 && r.recovery_motion > ro.settle_motion;
     }
     // Visible set after the registration (§IV-B, last paragraph): re-test the rotated normals.
     nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);
@@ -364,6 +354,16 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
   s_c_ = s_work_;
   R_ = R_work_;
   recovering_ = r.recovery_passes > 0;
+  // The start phase ends when the wide-crop passes no longer move the pose, after
+  // recovery.max_frames frames, or on a frame the grippers pre-align (no ICP): the
+  // grippers' known nodes then pin the pose.
+  if (starting_) {
+    const RecoveryOptions& ro = options_.recovery;
+    ++start_frames_;
+    if (r.recovery_passes == 0 || start_frames_ >= ro.max_frames ||
+        (start_frames_ >= ro.min_frames && r.recovery_motion <= ro.settle_motion))
+      starting_ = false;
+  }
   model_.Embed(s_c_, &p_c_);
   r.status = converged ? TrackStatus::kOk : TrackStatus::kNotConverged;
   r.ms.total = Ms(t0, Clock::now());

@@ -40,7 +40,7 @@ struct ScriptResult {
   std::vector<double> ms;           ///< per-frame tracking time [ms]
   std::vector<double> icp_rmse;     ///< per frame: the step-3 ICP RMS [m] (0 when ICP did not run)
   std::vector<int> recovery_passes; ///< per frame: TrackResult::recovery_passes
-  std::vector<double> centroid_gap; ///< per frame: TrackResult::centroid_gap [m]
+  std::vector<double> recovery_motion; ///< per frame: TrackResult::recovery_motion
   std::vector<double> uncovered;    ///< per frame: TrackResult::icp_uncovered
   double final_rms = 0.0;
   double final_floor = 0.0;         ///< representation floor of the last frame (lattice_floor.h) [m]
@@ -121,7 +121,7 @@ inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
     res.ms.push_back(r.ms.total);
     res.icp_rmse.push_back(r.icp_rmse);
     res.recovery_passes.push_back(r.recovery_passes);
-    res.centroid_gap.push_back(r.centroid_gap);
+    res.recovery_motion.push_back(r.recovery_motion);
     res.uncovered.push_back(r.icp_uncovered);
     res.lost_frames += r.status == tracking::TrackStatus::kTrackingLost || r.status == tracking::TrackStatus::kSolveFailed;
     res.finite = res.finite && tracker.LatticeShape().allFinite();

@@ -31,38 +31,33 @@ namespace sb::tracking {
 /// The start-offset recovery of step 3 (issue #4: a start shape a few cm and ~10° off). The
 /// normal path fails there twice: the crop box (previous p^c + 1 cm) cuts off the far end of
 /// the cloud — the only part that shows a slide along a rope or within a sheet's plane — and
-/// the ARAP fit turns the rigid offset it is given into a deformation. The ICP RMS does not
-/// see it (a slide leaves nearest-neighbour distances small: 3–5 mm at the 3 cm + 10° start,
-/// as on aligned frames), so the trigger is the centroid gap. Recovery, only when the gap
-/// after the step-3 ICP exceeds `trigger_gap`: up to `max_passes` times, re-crop with
-/// `crop_margin`, re-select the visible points, run the rigid ICP `icp` (strong
-/// point-to-point term, many iterations) and re-measure the gap in the normal crop; then crop
-/// with `fit_margin` for the deformation, and skip it (`rigid_only`) while the pose is still
-/// moving (a deformation fitted now would absorb the offset). Enabled, a normal frame pays
-/// one centroid sum; disabled, nothing (the default path is bit-identical).
-/// Off by default (measured, session 5): the centroid gap is not specific enough to run on
-/// every frame — a free rope bending without grippers reaches 15–23 mm, a free volume 8–9 mm,
-/// while tracked at 2–4 mm, and recovery there (rigid ICP passes, skipped deformations)
-/// worsened those scripted cases (e.g. free rope noise-free 9.7 mm final). Turn it on when the
-/// start pose is known to be approximate (with filter.margin 2 cm: the gap of an aligned
-/// sheet in a 1 cm crop is ~8–10 mm, in a 2 cm crop ~5 mm). Gripper-held frames (no ICP)
-/// never enter it.
+/// the ARAP fit turns the rigid offset it is given into a deformation. No per-frame residual
+/// tells a slid start from an aligned frame (measured, session 5): the ICP RMS (3–5 mm either
+/// way), the uncovered object points, the cloud–model centroid gap (biased 5–20 mm when
+/// aligned) and the fraction of the cloud outside the model's box (σ-level depth noise on a
+/// sheet: 4–8 % at 4 mm, a bending free rope leaves its box every frame) all overlap. So the
+/// recovery is a start phase: armed by the constructor and Reset, on frames that run the
+/// step-3 ICP it runs up to `max_passes` re-crops with `crop_margin` + rigid ICP `icp`
+/// (strong point-to-point term, many iterations), then crops with `fit_margin` for the
+/// deformation and skips it (`rigid_only`) while the passes moved a node by more than
+/// `settle_motion`. The phase ends on the first frame whose passes move no node by more than
+/// `settle_motion` (an aligned start: frame 0), after `max_frames` frames, or on a frame the
+/// grippers pre-align (>= 3 known nodes, no ICP: bench episodes and the ground-truth scenes
+/// never run it). After the phase a frame pays nothing; disabled, the path is the old one.
+/// A mid-run loss (a slide after the start) is not detected.
 struct RecoveryOptions {
-  bool enabled = false;
-  /// Centroid gap above which the frame is in recovery [m]: after the step-3 ICP, the
-  /// distance between the centroid of the cropped cloud d_f and that of the visible object
-  /// points (a slid estimate: one end of the cloud cut off, the other end of the model bare).
-  double trigger_gap = 0.006;
+  bool enabled = true;
   double crop_margin = 0.05;  ///< crop-box enlargement per side during recovery [m]
   /// Crop margin (at least filter.margin) for the deformation step of a recovery frame and
   /// for step 1 of the frame after one [m].
   double fit_margin = 0.02;
   int max_passes = 4;         ///< re-crop + ICP passes per frame
-  /// Gap still above the trigger after the passes and the recovery moved a node by more than
-  /// `rigid_only_motion` [m]: no deformation this frame (the pose is still converging). A gap
-  /// that rigid motion no longer reduces is deformation and is fitted as usual.
+  /// The passes of a frame moved a node by more than this: no deformation this frame
+  /// (`rigid_only`) and the start phase goes on; else the phase ends [m].
+  double settle_motion = 0.002;
   bool rigid_only = true;
-  double rigid_only_motion = 0.002;
+  int max_frames = 10;        ///< the start phase ends after this many frames regardless
+  int min_frames = 1;         ///< ... and lasts at least this many (passes + deformation)
   /// A pass that moves no node by more than this ends the passes [m] (0: always max_passes).
   double min_motion = 0.0;
   IcpOptions icp = [] {
@@ -148,7 +143,7 @@ struct TrackResult {
   double icp_uncovered = 0;    ///< step-3 ICP: fraction of visible object points with no cloud point within 1 cm
   /// Recovery passes run this frame (0: a normal frame); icp_rmse is then the last pass's.
   int recovery_passes = 0;
-  double centroid_gap = 0;     ///< cropped cloud vs visible object centroids after ICP [m] (recovery on only)
+  double recovery_motion = 0;  ///< max node motion of this frame's recovery passes [m]
   bool deformation_skipped = false;  ///< recovery left a large residual: rigid update only
   int flipflop_iterations = 0;
   double flipflop_change = 0;  ///< last max node change [m]
@@ -217,8 +212,6 @@ class Tracker {
                    const CameraView* view);
   // Visible points of p_work_ (normals n_c_) into visible_, p_vis_, n_vis_; returns the count.
   int GatherVisible(const Vec3& p_WC);
-  // |centroid(d_f_[0, nd)) - centroid(p_vis_[0, nv))| [m].
-  double CentroidGap(int nd, int nv) const;
   // Applies a rigid X to the working state (s_work_, p_work_, R_work_, n_c_).
   void ApplyRigid(const Isometry3& X);
 
@@ -234,6 +227,8 @@ class Tracker {
   Points s_c_, p_c_;
   lattice::Rotations R_;
   bool recovering_ = false;  // the last tracked frame ran a recovery: crop with recovery.fit_margin
+  bool starting_ = true;     // the recovery start phase is armed (RecoveryOptions)
+  int start_frames_ = 0;     // frames tracked in the start phase
   // Scratch.
   Points d_f_, n_c_, p_vis_, n_vis_, p_work_, targets_, s_work_, known_pos_;
   lattice::Rotations R_work_;
