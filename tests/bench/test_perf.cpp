@@ -48,6 +48,7 @@ TEST_CASE("RunStages times every stage on the synthetic sheet", "[perf]") {
   }
   // nn_grid / nn_kdtree: the same nearest-neighbour workload on the grid and on nanoflann.
   const std::vector<std::string> stages = {"filter",  "icp",       "correspondences", "nn_grid", "nn_kdtree",
+                                           "nn_grid_batch",  // speed2: the same queries via NearestBatch
                                            "arap",    "tracking",  "control",         "servo_step"};
   for (const auto& s : stages) CHECK(names.count(s));
   for (const auto& j : StageJacobianNames()) CHECK(names.count("jacobian_" + j));
