@@ -174,14 +174,14 @@ int Tracker::CropAndIndex(const PointCloud& cloud_W, const Points& p, double mar
   return nd;
 }
 
-int Tracker::GatherVisible(const Vec3& p_WC) {
-  const int nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);
+int Tracker::GatherVisible(const Points& p, const Vec3& p_WC) {
+  const int nv = SelectVisible(p, n_c_, normals_.two_sided, p_WC, &visible_);
   if (p_vis_.cols() < nv) {
     p_vis_.resize(3, model_.NumPoints());
     n_vis_.resize(3, model_.NumPoints());
   }
   for (int a = 0; a < nv; ++a) {
-    p_vis_.col(a) = p_work_.col(visible_[a]);
+    p_vis_.col(a) = p.col(visible_[a]);
     n_vis_.col(a) = n_c_.col(visible_[a]);
   }
   return nv;
@@ -222,17 +222,9 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
 
   // 2. Visible points from the normals of p^c.
   normal_transfer_.Apply(s_c_, normals_.n_u, &n_c_);
-  int nv = SelectVisible(p_c_, n_c_, normals_.two_sided, p_WC, &visible_);
+  int nv = GatherVisible(p_c_, p_WC);
   if (nv < options_.min_matched_points)
     return lost(TrackStatus::kTrackingLost, std::to_string(nv) + " visible object points");
-  if (p_vis_.cols() < nv) {
-    p_vis_.resize(3, model_.NumPoints());
-    n_vis_.resize(3, model_.NumPoints());
-  }
-  for (int a = 0; a < nv; ++a) {
-    p_vis_.col(a) = p_c_.col(visible_[a]);
-    n_vis_.col(a) = n_c_.col(visible_[a]);
-  }
   const auto t2 = Clock::now();
   r.ms.visibility = Ms(t1, t2);
 
@@ -296,7 +288,7 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
         ++r.recovery_passes;
         // Wide crop around the current estimate: the far end of the cloud shows the slide.
         if (CropAndIndex(cloud_W, p_work_, ro.crop_margin, grippers, view) < options_.min_cloud_points) break;
-        const int nr = GatherVisible(p_WC);
+        const int nr = GatherVisible(p_work_, p_WC);
         if (nr < options_.min_matched_points) break;
         const IcpResult rec = AlignRigid(p_vis_, &n_vis_, nr, d_f_, cloud_tree_, ro.icp, Isometry3::Identity(), &icp_scratch_);
         if (!rec.ok) break;

@@ -210,8 +210,8 @@ class Tracker {
   // Step 1 around `p` with `margin`: fills d_f_ and cloud_tree_, returns the point count.
   int CropAndIndex(const PointCloud& cloud_W, const Points& p, double margin, std::span<const GripperPose> grippers,
                    const CameraView* view);
-  // Visible points of p_work_ (normals n_c_) into visible_, p_vis_, n_vis_; returns the count.
-  int GatherVisible(const Vec3& p_WC);
+  // Visible points of `p` (normals n_c_) into visible_, p_vis_, n_vis_; returns the count.
+  int GatherVisible(const Points& p, const Vec3& p_WC);
   // Applies a rigid X to the working state (s_work_, p_work_, R_work_, n_c_).
   void ApplyRigid(const Isometry3& X);
 
