@@ -35,6 +35,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SoftbenchDeps)
 include(SoftbenchWarnings)
+include(SoftbenchBuildInfo)
 
 add_subdirectory(common)
 if(SOFTBENCH_FUZZ)

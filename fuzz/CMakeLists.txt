@@ -28,6 +28,7 @@ target_compile_options(softbench_common PRIVATE ${SB_FUZZ_FLAGS})
 set_source_files_properties(${SB_BENCH}/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
   "SOFTBENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";SOFTBENCH_BUILD_TYPE=\"fuzz\"")
 softbench_target_defaults(softbench_bench_parsers)
+softbench_use_build_info(softbench_bench_parsers)  # provenance.cpp includes build_info.h
 
 set(SB_FUZZ_TARGETS fuzz_scenario fuzz_suite)
 if(SOFTBENCH_FUZZ_SWEEP AND EXISTS ${SB_BENCH}/sweep.cpp)

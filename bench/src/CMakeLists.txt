@@ -43,17 +43,10 @@ if(SOFTBENCH_HAVE_EPISODES)
   target_link_libraries(softbench_bench PUBLIC softbench_perf_stages)
 endif()
 
-# Provenance: the sha + dirty flag the binary was BUILT from (generated/build_info.h, rewritten
-# by cmake/BuildInfo.cmake on every build, touched only when it changes); the run-time `git`
-# call in provenance.cpp adds the source tree's HEAD when the run starts.
-set(SOFTBENCH_BUILD_INFO_H ${CMAKE_BINARY_DIR}/generated/build_info.h)
-add_custom_target(softbench_build_info
-  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${SOFTBENCH_BUILD_INFO_H}
-          -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
-  BYPRODUCTS ${SOFTBENCH_BUILD_INFO_H}
-  COMMENT "softbench build info (git sha)" VERBATIM)
-add_dependencies(softbench_bench softbench_build_info)
-target_include_directories(softbench_bench PRIVATE ${CMAKE_BINARY_DIR}/generated)
+# Provenance: the sha + dirty flag the binary was BUILT from (generated/build_info.h, see
+# cmake/SoftbenchBuildInfo.cmake); the run-time `git` call in provenance.cpp adds the source
+# tree's HEAD when the run starts.
+softbench_use_build_info(softbench_bench)
 set_source_files_properties(provenance.cpp PROPERTIES COMPILE_DEFINITIONS
   "SOFTBENCH_VERSION=\"${PROJECT_VERSION}\";SOFTBENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";SOFTBENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_compile_definitions(softbench_bench PUBLIC $<$<BOOL:${SOFTBENCH_HAVE_EPISODES}>:SOFTBENCH_HAVE_EPISODES=1>)
