@@ -73,9 +73,15 @@ std::string Flow(const YAML::Node& n) {
   return e.c_str();
 }
 
+// A map key as a string; a non-scalar key (YAML `? [a, b]: ...`) is an error at `where`.
+std::string KeyOf(const std::string& file, const std::string& where, const YAML::Node& key) {
+  if (!key.IsScalar()) Fail(file, where, Flow(key), "expected a plain key name");
+  return key.Scalar();
+}
+
 void RejectUnknownTop(const std::string& file, const YAML::Node& root) {
   for (auto it = root.begin(); it != root.end(); ++it) {
-    const std::string k = it->first.as<std::string>();
+    const std::string k = KeyOf(file, "(top level)", it->first);
     if (std::find(kTopKeys.begin(), kTopKeys.end(), k) != kTopKeys.end()) continue;
     std::string best;
     int best_d = 1 << 30;
@@ -241,7 +247,7 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
   if (params && !params.IsNull()) {
     if (!params.IsMap()) Fail(file, "parameters", Flow(params), "expected a map from scenario key path to a list of values");
     for (auto it = params.begin(); it != params.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
+      const std::string key = KeyOf(file, "parameters", it->first);
       CheckKey(file, "parameters", key, seen);
       SweepAxis a;
       a.keys = {key};
@@ -259,7 +265,7 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
       SweepAxis a;
       std::vector<std::vector<std::optional<std::string>>> cols;
       for (auto it = zip[g].begin(); it != zip[g].end(); ++it) {
-        const std::string key = it->first.as<std::string>();
+        const std::string key = KeyOf(file, where, it->first);
         CheckKey(file, where, key, seen);
         a.keys.push_back(key);
         cols.push_back(ReadList(file, where + "." + key, it->second));

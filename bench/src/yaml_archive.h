@@ -117,6 +117,9 @@ class Reader {
   void RejectUnknown() const {
     std::vector<std::string> seen;  // yaml-cpp keeps duplicate keys and lookups see the first only
     for (auto it = node_.begin(); it != node_.end(); ++it) {
+      if (!it->first.IsScalar())  // YAML `? [a, b]: ...`: yaml-cpp would throw a bad conversion
+        throw std::invalid_argument(fmt::format("{}:{}:{}: {}: a key must be a plain name", file_, it->first.Mark().line + 1,
+                                                it->first.Mark().column + 1, path_.empty() ? "(top level)" : path_));
       const std::string k = it->first.as<std::string>();
       for (const auto& s : seen)
         if (s == k)

@@ -73,6 +73,7 @@ std::vector<Row> Rows() {
       {"malformed", "seed: 1\n- a\n", {}, {"bad.yaml:", "malformed YAML"}, true},
       {"malformed", "name: a\nname: b\n", {}, {"bad.yaml", "duplicate key 'name'"}, true},
       {"malformed", std::string(kBase) + "object: {kind: cloth}\n", {}, {"bad.yaml", "duplicate key 'object'"}, true},
+      {"malformed", std::string(kBase) + "[camera]: {}\n", {}, {"bad.yaml", "a key must be a plain name"}, true},
       {"malformed", "a: &x 1\nb: *y\n", {}, {"bad.yaml:", "malformed YAML"}, true},
       {"malformed", "[1, 2]\n", {}, {"bad.yaml", "<root>", "expected a mapping"}, true},
       {"malformed", "{? [1, 2] : 3}\n", {}, {"bad.yaml"}, true},

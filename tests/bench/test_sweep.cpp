@@ -114,6 +114,10 @@ TEST_CASE("sweep file validation names file, key path and value", "[bench][sweep
   fails("{name: t, scenario: T2.1, zip: [{servo.gain: [1, 2], servo.ramp: [1]}]}",
         "zip[0].servo.ramp = [1]: has 1 values but servo.gain has 2");
   fails("{name: t, scenario: T2.1\n", "test.yaml:");  // malformed YAML: line and column
+  // Non-scalar keys (found by fuzz_sweep: yaml-cpp's bad-conversion exception escaped).
+  fails("{name: t, scenario: T2.1, zip: [{[servo.gain]: [1, 2]}]}", "zip[0] = [servo.gain]: expected a plain key name");
+  fails("{name: t, scenario: T2.1, parameters: {[servo.gain]: [1, 2]}}", "parameters = [servo.gain]");
+  fails("{name: t, [scenario]: T2.1}", "expected a plain key name");
   // Negative control: the same files with the mistakes fixed load.
   CHECK_NOTHROW(ParseSweep("{name: t, scenario: T2.1, parameters: {servo.gain: [0.5, 1]}}", kFile));
   CHECK_NOTHROW(ParseSweep("{name: t, scenario: T2.1, zip: [{servo.gain: [1, 2], servo.ramp: [1, ~]}]}", kFile));
