@@ -397,11 +397,39 @@ nlohmann::json RunOne(const RunSpec& r, const JacobiansCommandOptions& o, const 
   return j;
 }
 
+std::string FlowText(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsNull()) return "~";
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+// A map key as a string; a non-scalar key (YAML `? [a, b]: ...`) is an error naming where
+// (yaml-cpp's own bad-conversion exception would not).
+std::string KeyName(const YAML::Node& key, const std::string& where) {
+  if (!key.IsScalar()) throw std::invalid_argument(where + ": key " + FlowText(key) + ": expected a plain key name");
+  return key.Scalar();
+}
+
+// A scalar value of type T at `where`, or an error naming the field, the value and `expected`.
+template <class T>
+T ScalarAs(const YAML::Node& n, const std::string& where, const char* expected) {
+  if (n.IsScalar()) {
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+    }
+  }
+  throw std::invalid_argument(where + " = " + FlowText(n) + ": " + expected);
+}
+
 std::vector<std::string> StringList(const YAML::Node& n, const std::string& where) {
   std::vector<std::string> v;
   if (!n) return v;
   if (!n.IsSequence()) throw std::invalid_argument(where + ": must be a list of key=value strings");
-  for (const auto& x : n) v.push_back(x.as<std::string>());
+  for (size_t i = 0; i < n.size(); ++i)
+    v.push_back(ScalarAs<std::string>(n[i], where + "[" + std::to_string(i) + "]", "must be a key=value string"));
   return v;
 }
 
@@ -414,7 +442,7 @@ std::vector<NumericCheck> ParseNumericChecks(const YAML::Node& n, const std::str
   for (const auto& x : n) {
     if (!x.IsMap()) throw std::invalid_argument(where + "[]: must be a map {step, max_iterations, tolerance}");
     for (const auto& kv : x) {
-      const auto k = kv.first.as<std::string>();
+      const auto k = KeyName(kv.first, where + "[]");
       if (k != "step" && k != "max_iterations" && k != "tolerance")
         throw std::invalid_argument(where + "[]: unknown key '" + k + "' (keys: step, max_iterations, tolerance)");
     }
@@ -448,7 +476,7 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
   const YAML::Node root = YAML::LoadFile(path);
   if (root.IsMap() && root["study"]) {
     for (const auto& kv : root) {
-      const auto k = kv.first.as<std::string>();
+      const auto k = KeyName(kv.first, path);
       if (k != "study" && k != "description" && k != "set" && k != "frames" && k != "twists" && k != "runs" &&
           k != "numeric_checks" && k != "hessian_check")
         throw std::invalid_argument(path + ": unknown key '" + k +
@@ -465,17 +493,20 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
                                     ": must be true or false");
       }
     }
-    study_name = root["study"].as<std::string>();
+    study_name = ScalarAs<std::string>(root["study"], path + ": study", "must be a name");
     const auto common = StringList(root["set"], path + ": set");
-    const std::string frames = root["frames"] ? root["frames"].as<std::string>() : "15";
-    const int twists = root["twists"] ? root["twists"].as<int>() : 8;
+    const std::string frames =
+        root["frames"] ? ScalarAs<std::string>(root["frames"], path + ": frames", "must be a frame spec") : "15";
+    const int twists = root["twists"] ? ScalarAs<int>(root["twists"], path + ": twists", "must be an integer") : 8;
     if (!root["runs"] || !root["runs"].IsSequence() || root["runs"].size() == 0)
       throw std::invalid_argument(path + ": runs: must be a non-empty list of {name, scenario, set}");
-    for (const auto& rn : root["runs"]) {
+    for (size_t i = 0; i < root["runs"].size(); ++i) {
+      const YAML::Node rn = root["runs"][i];
+      const std::string where = path + ": runs[" + std::to_string(i) + "]";
       RunSpec r;
-      if (!rn["name"] || !rn["scenario"]) throw std::invalid_argument(path + ": runs[]: needs name and scenario");
-      r.name = rn["name"].as<std::string>();
-      r.scenario = rn["scenario"].as<std::string>();
+      if (!rn.IsMap() || !rn["name"] || !rn["scenario"]) throw std::invalid_argument(where + ": needs name and scenario");
+      r.name = ScalarAs<std::string>(rn["name"], where + ".name", "must be a name");
+      r.scenario = ScalarAs<std::string>(rn["scenario"], where + ".scenario", "must be a scenario name or path");
       r.set = common;
       for (const auto& s : StringList(rn["set"], path + ": runs[" + r.name + "].set")) r.set.push_back(s);
       r.frames = frames;

@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
   suite_cmd->add_option("suite", suite_name, "Suite YAML file or shipped name (ci, paper)")->required();
   suite_cmd->add_option("--out", suite.out_dir, "Results folder (default results/<suite name>)");
   suite_cmd->add_option("-j,--jobs", suite.jobs, "Episodes in parallel (default: all cores)");
-  suite_cmd->add_option("--set", suite.set, "Override a key in every episode (repeatable)")->take_all();
+  suite_cmd->add_option("--set", suite.set,
+                        "Override a key in every episode, after the episode's own `set` (so it wins over it; repeatable)")->take_all();
   bool suite_no_plots = false;
   suite_cmd->add_flag("--no-plots", suite_no_plots, "Do not call the plotting scripts");
   bool suite_no_figures = false;

@@ -180,6 +180,21 @@ TEST_CASE("jacobians study: numeric_checks and hessian_check are validated up fr
   CHECK_THROWS_WITH(run("numeric_checks: [{max_iterations: lots}]\n", "0"),
                     Catch::Contains("max_iterations = lots: must be a number"));
   CHECK_THROWS_WITH(run("hessian_check: maybe\n", "0"), Catch::Contains("hessian_check = maybe: must be true or false"));
+  // Keys and values of the wrong YAML kind name the field (not yaml-cpp's bad conversion).
+  CHECK_THROWS_WITH(run("? [a, b]\n: 1\n", "0"), Catch::Contains("key [a, b]: expected a plain key name"));
+  CHECK_THROWS_WITH(run("numeric_checks: [{? [s]: 1}]\n", "0"),
+                    Catch::Contains("numeric_checks[]: key [s]: expected a plain key name"));
+  CHECK_THROWS_WITH(run("twists: lots\n", "0"), Catch::Contains("twists = lots: must be an integer"));
+  CHECK_THROWS_WITH(run("set: [{a: b}]\n", "0"), Catch::Contains("set[0] = {a: b}: must be a key=value string"));
+  {
+    std::ofstream(path) << "study: t\nruns:\n  - {name: a, scenario: T2.1}\n  - {name: [b], scenario: T2.1}\n";
+    JacobiansCommandOptions o;
+    o.scenario = path;
+    o.out_dir = path + ".out";
+    o.plots = false;
+    o.frames = "x";
+    CHECK_THROWS_WITH(JacobiansCommand(o), Catch::Contains("runs[1].name = [b]: must be a name"));
+  }
   // Negative control: valid entries pass the parser and the run fails later, on the bad
   // --frames spec (so the checks above did not fail for an unrelated reason).
   CHECK_THROWS_WITH(run("numeric_checks: [{step: 1e-5, max_iterations: 100, tolerance: 1e-12}]\nhessian_check: true\n", "x"),
