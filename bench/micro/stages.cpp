@@ -224,19 +224,21 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
     for (int a = 0; a < n_v; ++a) pv.col(a) = p_prev.col(vis[a]);
     PointKdTree ic, iv;
     long sum = 0;
-    std::vector<int> nn(std::max(n_v, n_f));
+    std::vector<int> nn(std::max(n_v, n_f)), nn2(n_f);
+    PointGrid scratch;
+    int fallback = 0;
     for (int mode = 0; mode < 3; ++mode) {
-      // nn_grid_batch: the same grid queries through NearestBatch (what the correspondences use).
+      // nn_grid_batch: the same answers through NearestMutual (what the correspondences use:
+      // one grid, over the cloud; the grid over the visible points only for its fallback).
       out->push_back({mode == 0 ? "nn_grid" : (mode == 1 ? "nn_kdtree" : "nn_grid_batch"), Measure(reps, [&] {
-                        ic.Build(d_f, n_f);
-                        iv.Build(pv, n_v);
+                        if (mode != 2) ic.Build(d_f, n_f), iv.Build(pv, n_v);
                         int j;
                         double d2;
                         if (mode == 2) {
-                          ic.NearestBatch(pv, n_v, nn.data());
+                          ic.Build(d_f, n_f);
+                          fallback = ic.NearestMutual(pv, n_v, nn.data(), nn2.data(), &scratch);
                           for (int a = 0; a < n_v; ++a) sum += nn[a];
-                          iv.NearestBatch(d_f, n_f, nn.data());
-                          for (int k = 0; k < n_f; ++k) sum += nn[k];
+                          for (int k = 0; k < n_f; ++k) sum += nn2[k];
                           return;
                         }
                         for (int a = 0; a < n_v; ++a) sum += mode == 0 ? ic.Nearest(pv.col(a)) : (ic.KNearest(pv.col(a), 1, &j, &d2), j);
@@ -244,6 +246,14 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
                       }),
                       std::to_string(n_v + n_f) + " queries"});
     }
+    out->back().note += ", " + std::to_string(fallback) + " fallback";
+    // The batch must give the one-by-one answers (else the timings compare different work).
+    ic.NearestMutual(pv, n_v, nn.data(), nn2.data(), &scratch);
+    for (int a = 0; a < n_v; ++a)
+      if (nn[a] != ic.Nearest(pv.col(a))) throw std::runtime_error("perf: NearestMutual differs (visible -> cloud)");
+    iv.Build(pv, n_v);
+    for (int k = 0; k < n_f; ++k)
+      if (nn2[k] != iv.Nearest(d_f.col(k))) throw std::runtime_error("perf: NearestMutual differs (cloud -> visible)");
     if (sum < 0) throw std::runtime_error("perf: negative index");  // keeps the queries alive
   }
   // 5. ARAP flip-flop with the gripped nodes known (the tracker's deformation step).

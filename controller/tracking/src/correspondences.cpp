@@ -25,14 +25,13 @@ int FindCorrespondences(const Points& p, const std::vector<int>& visible, const 
     sc->cnt.resize(nv);
   }
   for (int a = 0; a < nv; ++a) sc->pv.col(a) = p.col(visible[a]);
-  sc->pv_tree.Build(sc->pv, nv);
   sc->sum.leftCols(nv).setZero();
   std::fill(sc->cnt.begin(), sc->cnt.begin() + nv, 0);
-  // Cloud -> visible object points (one batch query: same answers as one by one, faster).
+  // Both directions in one pass over the cloud grid (the same answers as a grid over pv
+  // queried by every cloud point, and the cloud grid queried by every visible point).
   if (static_cast<int>(sc->nn_d.size()) < d_count) sc->nn_d.resize(d_count);
   if (static_cast<int>(sc->nn_v.size()) < nv) sc->nn_v.resize(nv);
-  sc->pv_tree.NearestBatch(d, d_count, sc->nn_d.data());
-  d_tree.NearestBatch(sc->pv, nv, sc->nn_v.data());
+  sc->fallback = d_tree.NearestMutual(sc->pv, nv, sc->nn_v.data(), sc->nn_d.data(), &sc->pv_grid);
   for (int k = 0; k < d_count; ++k) {
     const int a = sc->nn_d[k];
     sc->sum.col(a) += d.col(k);

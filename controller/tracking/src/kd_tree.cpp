@@ -2,6 +2,8 @@
 
 #include <nanoflann.hpp>
 
+#include <string>
+
 #include "softbench/common/check.h"
 
 namespace sb::tracking {
@@ -42,7 +44,13 @@ void PointKdTree::Build(const Points& P, int count) {
   impl_->data.n = n;
   impl_->built = false;
   size_ = n;
-  grid_.Build(P, n);
+  for (int j = 0; j < n; ++j)
+    if (!P.col(j).allFinite()) InvalidArgument("point_grid.points[" + std::to_string(j) + "]", "non-finite", "must be finite");
+  grid_built_ = mutual_built_ = false;
+}
+
+void PointKdTree::BuildGrid(PointGrid* g, double cells_per_point) const {
+  g->Build(*impl_->data.P, size_, 0.0, cells_per_point);
 }
 
 int PointKdTree::KNearest(const Vec3& q, int k, int* idx, double* dist2) const {

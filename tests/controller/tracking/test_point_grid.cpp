@@ -192,68 +192,184 @@ TEST_CASE("Eigen LDLT backend: the fused 3-column solve equals Eigen's solve", "
   CHECK_FALSE(solver->Solve(b2, &x2));
 }
 
-TEST_CASE("Point grid: NearestBatch equals Nearest and brute force, ties and far queries included", "[tracking][kdtree][grid]") {
-  // Adversarial set: a 6×5×1 lattice of points exactly on cell-size multiples (queries on
-  // cell faces), every lattice point duplicated further down the columns (exact ties), plus
-  // random points; queries: the lattice points and midpoints (equidistant to 2–4 points),
-  // random ones in the box, and far outside it (10 m, negative and positive).
-  const double h = 0.004;
+namespace {
+
+std::vector<GridKernel> Kernels() {
+  std::vector<GridKernel> k = {GridKernel::kSse2};
+  if (GridAvx2Available()) k.push_back(GridKernel::kAvx2);
+  return k;
+}
+
+// Adversarial set: a 6×5×1 lattice of points exactly on cell-size multiples (queries on
+// cell faces), every lattice point duplicated further down the columns (exact ties), plus
+// random points; queries: the lattice points and midpoints (equidistant to 2–4 points),
+// random ones in the box, and far outside it (10 m, negative and positive).
+constexpr double kH = 0.004;
+Points TiePoints() {
   Points P(3, 60 + 200);
-  for (int k = 0; k < 30; ++k) P.col(k) = Vec3((k % 6) * h, (k / 6) * h, 0.0);
+  for (int k = 0; k < 30; ++k) P.col(k) = Vec3((k % 6) * kH, (k / 6) * kH, 0.0);
   for (int k = 0; k < 30; ++k) P.col(30 + k) = P.col(29 - k);  // duplicates at higher indices
   P.rightCols(200) = Random(200, 31, Vec3(0.02, 0.02, 0.01));
+  return P;
+}
+Points TieQueries(const Points& P) {
   Points Q(3, 400);
-  for (int k = 0; k < 30; ++k) Q.col(k) = P.col(k), Q.col(30 + k) = P.col(k) + Vec3(0.5 * h, 0.5 * h, 0);
+  for (int k = 0; k < 30; ++k) Q.col(k) = P.col(k), Q.col(30 + k) = P.col(k) + Vec3(0.5 * kH, 0.5 * kH, 0);
   Q.middleCols(60, 240) = Random(240, 32, Vec3(0.03, 0.03, 0.015));
   Q.rightCols(100) = Random(100, 33, Vec3(10, 10, 10));
-  for (double cell : {0.0, h, 0.05})
-    for (double max_dist : {0.0, 0.003})
-      for (int n : {260, 45}) {
-        DYNAMIC_SECTION("cell " << cell << " max_dist " << max_dist << " n " << n) {
+  return Q;
+}
+
+// Both directions of NearestMutual against brute force; counts mismatches. *fallback: its return.
+int MutualMismatches(const PointGrid& g, const Points& P, int n, const Points& Q, int m, int* fallback) {
+  std::vector<int> q_nn(m + 3, -7), p_nn(n + 3, -7);
+  PointGrid scratch;
+  *fallback = g.NearestMutual(Q, m, q_nn.data(), p_nn.data(), &scratch);
+  int bad = 0;
+  double d2;
+  for (int j = 0; j < m; ++j) bad += q_nn[j] != BruteNearest(P, n, Q.col(j), &d2);
+  for (int i = 0; i < n; ++i) bad += p_nn[i] != BruteNearest(Q, m, P.col(i), &d2);
+  bad += q_nn[m] != -7 || p_nn[n] != -7;  // nothing written past the counts
+  return bad;
+}
+
+}  // namespace
+
+TEST_CASE("Point grid: both scan kernels equal brute force bit for bit, ties and far queries included", "[tracking][kdtree][grid]") {
+  const Points P = TiePoints(), Q = TieQueries(P);
+  for (GridKernel kernel : Kernels())
+    for (double cell : {0.0, kH, 0.05})
+      for (double max_dist : {0.0, 0.003})
+        for (int n : {260, 45, 1}) {
           PointGrid g;
-          g.Build(P, n, cell);
-          std::vector<int> out(Q.cols(), -7);
-          std::vector<double> d2(Q.cols(), -1.0);
-          g.NearestBatch(Q, -1, out.data(), d2.data(), max_dist);
-          int bad_single = 0, bad_brute = 0, found = 0, none = 0;
-          for (int q = 0; q < Q.cols(); ++q) {
-            double ds = -1, db = -1;
-            const int is = g.Nearest(Q.col(q), &ds, max_dist);
-            const int ib = BruteNearest(P, n, Q.col(q), &db, max_dist);
-            bad_single += out[q] != is || (is >= 0 && d2[q] != ds) || (is < 0 && d2[q] != -1.0);
-            bad_brute += out[q] != ib || (ib >= 0 && d2[q] != db);
-            found += out[q] >= 0;
-            none += out[q] < 0;
+          g.SetKernel(kernel);
+          DYNAMIC_SECTION(g.KernelName() << " cell " << cell << " max_dist " << max_dist << " n " << n) {
+            g.Build(P, n, cell);
+            int bad = 0, found = 0, none = 0;
+            for (int q = 0; q < Q.cols(); ++q) {
+              double dg = -1, db = -1;
+              const int ig = g.Nearest(Q.col(q), &dg, max_dist);
+              const int ib = BruteNearest(P, n, Q.col(q), &db, max_dist);
+              bad += ig != ib || (ib >= 0 && dg != db) || (ib < 0 && dg != -1);  // d² bit for bit; untouched if none
+              found += ig >= 0;
+              none += ig < 0;
+            }
+            CHECK(bad == 0);
+            CHECK(found > (n == 1 ? 0 : 50));  // non-vacuous
+            if (max_dist > 0) CHECK(none > 90);  // the far queries find nothing within 3 mm
           }
-          CHECK(bad_single == 0);
-          CHECK(bad_brute == 0);
-          CHECK(found > 50);                      // non-vacuous
-          if (max_dist > 0) CHECK(none > 90);     // the far queries find nothing within 3 mm
-          // Only the first `count` queries are answered; the rest stay untouched.
-          std::vector<int> part(Q.cols(), -7);
-          g.NearestBatch(Q, 10, part.data(), nullptr, max_dist);
-          CHECK(std::equal(part.begin(), part.begin() + 10, out.begin()));
-          CHECK(std::count(part.begin() + 10, part.end(), -7) == Q.cols() - 10);
         }
+  // The kernels' answers agree with each other on a random volume too (d² bits compared).
+  const Points V = Random(3000, 41, Vec3(0.1, 0.08, 0.05)), W = Random(2000, 42, Vec3(0.12, 0.1, 0.07));
+  std::vector<std::pair<int, double>> ref;
+  for (GridKernel kernel : Kernels()) {
+    PointGrid g;
+    g.SetKernel(kernel);
+    g.Build(V);
+    std::vector<std::pair<int, double>> got;
+    for (int q = 0; q < W.cols(); ++q) {
+      double d2 = -1;
+      const int i = g.Nearest(W.col(q), &d2);
+      got.push_back({i, d2});
+    }
+    if (ref.empty()) ref = got;
+    CHECK(got == ref);
+  }
+  if (!GridAvx2Available()) {
+    PointGrid g;
+    CHECK_THROWS_AS(g.SetKernel(GridKernel::kAvx2), std::invalid_argument);
+  }
+}
+
+TEST_CASE("Point grid: NearestMutual equals brute force both ways on adversarial sets", "[tracking][kdtree][grid]") {
+  const Points P = TiePoints(), Q = TieQueries(P);
+  const Points line = Random(300, 51, Vec3(0.2, 0.0, 0.0)), flat = Random(500, 52, Vec3(0.15, 0.1, 0.0));
+  const Points near_flat = Random(800, 53, Vec3(0.15, 0.1, 0.001)), vol = Random(1500, 54, Vec3(0.05, 0.05, 0.05));
+  Points dup(3, 40);  // all one point: every pair ties
+  dup.colwise() = Vec3(0.01, -0.02, 0.03);
+  struct Case {
+    const char* name;
+    const Points *p, *q;
+    int n, m;
+  };
+  const std::vector<Case> cases = {
+      {"ties / far", &P, &Q, 260, 400}, {"far / ties", &Q, &P, 400, 260}, {"ties, 45", &P, &Q, 45, 400},
+      {"1 point", &P, &Q, 1, 400},      {"1 query", &P, &Q, 260, 1},      {"line / flat", &line, &flat, 300, 500},
+      {"flat / line", &flat, &line, 500, 300}, {"thin sheet / volume", &near_flat, &vol, 800, 1500},
+      {"volume / thin sheet", &vol, &near_flat, 1500, 800}, {"duplicates", &dup, &dup, 40, 40},
+      {"duplicates / ties", &dup, &P, 40, 260}};
+  int fell_back = 0, certified_all = 0;
+  for (GridKernel kernel : Kernels())
+    for (const Case& c : cases)
+      for (double cpp : {PointGrid::kCellsPerPoint, 1.0}) {
+        PointGrid g;
+        g.SetKernel(kernel);
+        INFO(g.KernelName() << " " << c.name << " cells/point " << cpp);  // one pass: the counters below
+        g.Build(*c.p, c.n, 0.0, cpp);
+        int fallback = -1;
+        CHECK(MutualMismatches(g, *c.p, c.n, *c.q, c.m, &fallback) == 0);
+        CHECK(fallback >= 0);
+        CHECK(fallback <= c.n);
+        fell_back += fallback > 0;
+        certified_all += fallback == 0;
       }
-  // Negative control: the ties are real (a "last index wins" rule answers the duplicates),
-  // and the comparison sees a difference when the grid holds a different point set.
-  PointGrid g, g2;
+  // Both paths ran: some points were certified from the queries' reads alone, some searched
+  // the fallback grid (the far queries leave most of the tie set uncertified).
+  CHECK(fell_back > 0);
+  CHECK(certified_all > 0);
+  // Empty sides: -1 everywhere on the other side.
+  PointGrid g, empty;
   g.Build(P);
-  g2.Build(P, 59);  // lacks column 59, the duplicate of column 0
-  std::vector<int> a(30), b(30);
-  g.NearestBatch(Q, 30, a.data());
-  g2.NearestBatch(Q, 30, b.data());
-  int ties = 0;
-  for (int q = 0; q < 30; ++q) ties += (P.col(59 - q) - Q.col(q)).squaredNorm() == 0.0 && a[q] == q;  // 59 - q: q's duplicate
-  CHECK(ties == 30);  // every lattice query ties its duplicate; the lower index wins
-  CHECK(a == b);      // dropping a higher-index duplicate changes nothing...
-  g2.Build(P.rightCols(230));  // ...but dropping the originals does
-  g2.NearestBatch(Q, 30, b.data());
-  CHECK(a != b);
-  PointGrid empty;
   empty.Build(P, 0);
-  std::vector<int> e(5, 3);
-  empty.NearestBatch(Q, 5, e.data());
-  CHECK(std::count(e.begin(), e.end(), -1) == 5);
+  std::vector<int> a(400, 5), b(260, 5);
+  PointGrid scratch;
+  g.NearestMutual(Q, 0, a.data(), b.data(), &scratch);
+  CHECK(std::count(b.begin(), b.end(), -1) == 260);
+  empty.NearestMutual(Q, -1, a.data(), nullptr, &scratch);
+  CHECK(std::count(a.begin(), a.end(), -1) == 400);
+  Points bad_q = Q;
+  bad_q(1, 7) = std::nan("");
+  CHECK_THROWS_AS(g.NearestMutual(bad_q, -1, a.data(), b.data(), &scratch), std::invalid_argument);
+}
+
+TEST_CASE("Point grid: NearestMutual negative controls (real ties, a wrong certificate is caught)", "[tracking][kdtree][grid]") {
+  const Points P = TiePoints(), Q = TieQueries(P);
+  // The ties are real: each lattice point of P has an exact duplicate at a higher index, and
+  // the lattice queries (Q columns 0..29) tie them; the lower index wins in both directions.
+  PointGrid g;
+  g.Build(P);
+  std::vector<int> q_nn(400), p_nn(260);
+  PointGrid scratch;
+  g.NearestMutual(Q, -1, q_nn.data(), p_nn.data(), &scratch);
+  int ties = 0;
+  for (int q = 0; q < 30; ++q) ties += (P.col(59 - q) - Q.col(q)).squaredNorm() == 0.0 && q_nn[q] == q;
+  CHECK(ties == 30);
+  // P's duplicates (columns 30..59) tie with Q's lattice queries j and nothing else is as
+  // near: the answer is the lower Q column (j, not its duplicate-free neighbours).
+  int p_ties = 0;
+  for (int i = 30; i < 60; ++i) p_ties += p_nn[i] == 59 - i;
+  CHECK(p_ties == 30);
+  // A certificate that skips the cube test (taking every point's recorded nearest query as
+  // final) would be wrong here: the brute-force check sees the difference.
+  std::vector<int> naive(260, -1);
+  for (int i = 0; i < 260; ++i) {
+    double best = 1e300;
+    for (int j = 0; j < 400; ++j) {
+      const Vec3 d = Q.col(j) - P.col(i);
+      // only queries whose cell is within one of the point's (what pass 1 reads)
+      bool near = true;
+      for (int a = 0; a < 3; ++a) near = near && std::abs(d[a]) < g.CellSize();
+      if (near && d.squaredNorm() < best) best = d.squaredNorm(), naive[i] = j;
+    }
+  }
+  double d2;
+  int naive_bad = 0;
+  for (int i = 0; i < 260; ++i) naive_bad += naive[i] != BruteNearest(Q, 400, P.col(i), &d2);
+  CHECK(naive_bad > 0);
+  // A grid over another point set answers differently.
+  PointGrid g2;
+  g2.Build(P.rightCols(230));
+  std::vector<int> q2(400), p2(230);
+  g2.NearestMutual(Q, -1, q2.data(), p2.data(), &scratch);
+  CHECK(q2 != q_nn);
 }

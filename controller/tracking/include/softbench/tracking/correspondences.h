@@ -23,12 +23,13 @@ struct CorrespondenceOptions {
 
 /// Scratch buffers (grow to the working size once).
 struct CorrespondenceScratch {
-  Points pv;             ///< gathered visible points (the visible tree indexes these)
+  Points pv;             ///< gathered visible points
   Points sum;            ///< per visible point: sum of the cloud points that chose it
   std::vector<int> cnt;  ///< per visible point: how many chose it
-  std::vector<int> nn_d;  ///< per cloud point: its nearest visible point (batch query)
-  std::vector<int> nn_v;  ///< per visible point: its nearest cloud point (batch query)
-  PointKdTree pv_tree;
+  std::vector<int> nn_d;  ///< per cloud point: its nearest visible point
+  std::vector<int> nn_v;  ///< per visible point: its nearest cloud point
+  PointGrid pv_grid;      ///< over pv, built only for the cloud points NearestMutual cannot certify
+  int fallback = 0;       ///< last call: how many cloud points searched pv_grid
 };
 
 /// p: the object points p^c (3×n); visible: indices into p (p_v); d: the filtered cloud

@@ -18,14 +18,26 @@
 
 namespace sb::tracking {
 
+/// Which kernel scans the first 3×3×3 cells of a query: the same answers bit for bit (tests
+/// and measurements choose). kBest: AVX2 when the CPU has it (checked at run time), else SSE2.
+enum class GridKernel { kBest, kSse2, kAvx2 };
+/// Whether this CPU runs the AVX2 kernel.
+bool GridAvx2Available();
+
 class PointGrid {
  public:
+  PointGrid();
+  /// std::invalid_argument (point_grid.kernel) for kAvx2 on a CPU without AVX2.
+  void SetKernel(GridKernel k);
+  const char* KernelName() const { return kernel_name_; }  ///< "avx2" or "sse2"
+
   /// (Re)builds over the first `count` columns of P (all if count < 0); copies them (P may
   /// change afterwards). cell > 0: the cell edge [m]; 0: automatic, from the box and the
   /// point count (about `kCellsPerPoint` cells per point, flat axes get one cell; measured on
   /// the micro sheet: 98 % of the queries end in the first 3×3×3 cells, 13 points read each).
+  /// cells_per_point (> 0): the automatic cell's target instead of kCellsPerPoint.
   /// Precondition: the columns are finite (checked: std::invalid_argument names the column).
-  void Build(const Points& P, int count = -1, double cell = 0.0);
+  void Build(const Points& P, int count = -1, double cell = 0.0, double cells_per_point = kCellsPerPoint);
   int Size() const { return static_cast<int>(index_.size()); }
   double CellSize() const { return h_; }
 
@@ -34,16 +46,31 @@ class PointGrid {
   /// (or the grid is empty), *dist2 then unchanged.
   int Nearest(const Vec3& q, double* dist2 = nullptr, double max_dist = 0.0) const;
 
-  /// Nearest(Q.col(j), &dist2[j], max_dist) for j < count (all columns if count < 0), into
-  /// out[j] (dist2 may be null; else dist2[j] is left unchanged where out[j] = -1): the SAME
-  /// answers (index, ties, squared distance bit for bit).
-  /// Queries in the given order (bucketing them by cell measured slower, see the .cpp).
-  /// Queries must be finite.
-  void NearestBatch(const Points& Q, int count, int* out, double* dist2 = nullptr, double max_dist = 0.0) const;
+  /// Both directions between this grid's points P and the first `count` columns of Q (all
+  /// if count < 0) in one pass, exactly (index, ties = lowest index) what two grids give:
+  ///   q_nn[j] = Nearest(Q.col(j))                       (index into P; count slots),
+  ///   p_nn[i] = nearest column of Q to P.col(i)        (index into Q; Size() slots).
+  /// The second direction comes from the first's reads (each point read by a query keeps its
+  /// nearest query), certified per point by the same cube test a query ends with; only the
+  /// points no query came near enough to search `q_grid` (built over Q then; scratch, not
+  /// this grid). Returns how many points did. -1 entries when the other set is empty.
+  /// Queries must be finite (std::invalid_argument names the column). Not thread-safe
+  /// (scratch members).
+  int NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, PointGrid* q_grid) const;
 
   static constexpr double kCellsPerPoint = 8.0;
 
+  /// The sorted points as structure of arrays, and NearestMutual's per-point scratch
+  /// (internal: what the scan kernels read and write).
+  struct Soa {
+    const double *x, *y, *z, *id;
+    double *sb, *sj;
+  };
+  using ScanFn = void (*)(const Soa&, const int* ranges, int n_ranges, const double* q, double* best,
+                          double* best_index, double j);
+
  private:
+  static constexpr int kPad = 4;
   /// Clamped: queries outside the box start from the nearest boundary cell. Inline and by
   /// truncation (c ≥ 0 there, so truncation is floor; negatives clamp to 0 either way): the
   /// same cells as std::floor, which GCC -O2 expands to ~10 instructions without SSE4.1.
@@ -52,14 +79,22 @@ class PointGrid {
     return !(c >= 0) ? 0 : (c >= n_[a] ? n_[a] - 1 : static_cast<int>(c));
   }
   static int Finish(int bi, double best, double* dist2);
+  bool Done(const int* c, const double* qa, int k, double best) const;
+  void ScanBlock(const int* c, const double* qa, double* best, int* bi, bool scatter, int j) const;
+  int Beyond(const int* c, const double* qa, double best, int bi, double* dist2) const;
 
   Vec3 origin_ = Vec3::Zero();
   double h_ = 1.0, inv_h_ = 1.0;
   int n_[3] = {0, 0, 0};
   std::vector<int> start_;      // cell c holds sorted points [start_[c], start_[c + 1])
-  std::vector<double> xyz_;     // sorted points, 3 per point
+  std::vector<double> xs_, ys_, zs_;  // sorted points (structure of arrays), + kPad entries
+  std::vector<double> ids_;     // sorted -> column of P, as a double (for the vector kernels)
   std::vector<int> index_;      // sorted -> column of P
   std::vector<int> cell_of_;    // scratch: cell of each input point
+  mutable std::vector<double> sb_;  // NearestMutual scratch, per sorted point: nearest query's d²
+  mutable std::vector<double> sj_;  //   and its column (as a double)
+  const char* kernel_name_ = "";
+  ScanFn scan_ = nullptr, scan_scatter_ = nullptr;
 };
 
 }  // namespace sb::tracking
