@@ -62,13 +62,31 @@ int CloudFilter::Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxe
     for (int a = 0; a < m; ++a) out->col(a) = P.col(in_box_[a]);
     return m;
   }
+  if (counts_.size() < static_cast<size_t>(m)) counts_.resize(m);
+  const double inv = 1.0 / voxel;
+  // Voxel index relative to the box corner: all three are small and non-negative (the points
+  // are inside the box, and the truncation is monotonic, so ix <= floor(extent / voxel)).
+  const Vec3 ext = (hi - lo) * inv;
+  const double cells = (std::floor(ext.x()) + 1) * (std::floor(ext.y()) + 1) * (std::floor(ext.z()) + 1);
+  int nv = 0;
+  if (cells <= kDenseVoxels) {
+    nv = VoxelizeDense(P, lo, inv, static_cast<int64_t>(std::floor(ext.x())) + 1,
+                       static_cast<int64_t>(std::floor(ext.y())) + 1, static_cast<int64_t>(cells), out);
+  } else {
+    nv = VoxelizeHashed(P, lo, inv, out);
+  }
+  for (int o = 0; o < nv; ++o) out->col(o) /= counts_[o];
+  return nv;
+}
+
+int CloudFilter::VoxelizeHashed(const Points& P, const Vec3& lo, double inv, Points* out) {
+  const int m = static_cast<int>(in_box_.size());
   // Open-addressing hash on the voxel index (relative to the box corner, so all three
   // indices are small and non-negative), kept at most half full. Sized by the voxel count
   // (grown by rehashing when it fills), not by the in-box pixel count: the voxels are ~10×
   // fewer than the pixels, and a table sized for the pixels cost a 0.5 MB clear per frame and
   // a cache miss per pixel. The output (voxels in order of their first pixel, sums in pixel
   // order) does not depend on the table size.
-  if (counts_.size() < static_cast<size_t>(m)) counts_.resize(m);
   if (keys_.size() < 1024) {
     keys_.resize(1024);
     slot_out_.resize(1024);
@@ -77,7 +95,6 @@ int CloudFilter::Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxe
   std::fill(keys_.begin(), keys_.end(), int64_t{-1});
   // Fibonacci hashing of the packed key (so a rehash needs only the key).
   auto hash = [](int64_t key) { return static_cast<size_t>((static_cast<uint64_t>(key) * 0x9E3779B97F4A7C15ull) >> 32); };
-  const double inv = 1.0 / voxel;
   int nv = 0;
   for (int a = 0; a < m; ++a) {
     const auto p = P.col(in_box_[a]);
@@ -114,7 +131,39 @@ int CloudFilter::Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxe
       ++counts_[o];
     }
   }
-  for (int o = 0; o < nv; ++o) out->col(o) /= counts_[o];
+  return nv;
+}
+
+// A dense table over the box's voxels (boxes up to kDenseVoxels): one load per pixel, no
+// hashing or probing. Entries are stamped with the call's epoch, so the table is never
+// cleared (the tracker's box moves every frame; clearing it would cost more than the pixels).
+// The same output as the hash: voxels in order of their first pixel, sums in pixel order.
+int CloudFilter::VoxelizeDense(const Points& P, const Vec3& lo, double inv, int64_t nx, int64_t ny, int64_t cells,
+                               Points* out) {
+  const int m = static_cast<int>(in_box_.size());
+  if (dense_.size() < static_cast<size_t>(cells) || ++epoch_ >= (int64_t{1} << 31)) {
+    dense_.assign(std::max<size_t>(cells, dense_.size()), 0);
+    epoch_ = 1;
+  }
+  const int64_t tag = epoch_ << 32;
+  int nv = 0;
+  for (int a = 0; a < m; ++a) {
+    const auto p = P.col(in_box_[a]);
+    const int64_t ix = static_cast<int64_t>((p.x() - lo.x()) * inv);
+    const int64_t iy = static_cast<int64_t>((p.y() - lo.y()) * inv);
+    const int64_t iz = static_cast<int64_t>((p.z() - lo.z()) * inv);
+    int64_t& e = dense_[ix + nx * (iy + ny * iz)];
+    if ((e & ~int64_t{0xffffffff}) != tag) {
+      e = tag | nv;
+      out->col(nv) = p;
+      counts_[nv] = 1;
+      ++nv;
+    } else {
+      const int o = static_cast<int>(e & 0xffffffff);
+      out->col(o) += p;
+      ++counts_[o];
+    }
+  }
   return nv;
 }
 

@@ -5,6 +5,9 @@
 #include <Eigen/SparseCholesky>
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
 #include <random>
 #include <stdexcept>
 
@@ -126,16 +129,18 @@ TEST_CASE("PointKdTree: grid Nearest and k-d tree KNearest agree with brute forc
 }
 
 TEST_CASE("Voxel filter: a reused filter (table grown by rehashing) equals a fresh one", "[tracking][filter]") {
-  // Clouds of 200 .. 20000 points in a 0.3 m box, 5 mm voxels: up to thousands of voxels, so
+  // Clouds of 200 .. 20000 points in a 0.6 m box, 5 mm voxels: up to thousands of voxels, so
   // the table (1024 slots at first, kept at most half full) is rehashed several times; then
   // small clouds again on the grown table. Output order and sums must not depend on it.
-  const Aabb box{Vec3(-0.15, -0.15, -0.15), Vec3(0.15, 0.15, 0.15)};
+  // (0.6 m: 121³ voxels, more than kDenseVoxels, so the hash path runs, not the dense table.)
+  const Aabb box{Vec3(-0.3, -0.3, -0.3), Vec3(0.3, 0.3, 0.3)};
+  REQUIRE(std::pow(121.0, 3) > CloudFilter::kDenseVoxels);
   CloudFilter reused;
   Points a, b;
   int max_voxels = 0;
   for (int n : {200, 20000, 3000, 20000, 50}) {
     PointCloud c;
-    c.p_W = Random(n, 100 + n, Vec3(0.17, 0.17, 0.17));  // some outside the box
+    c.p_W = Random(n, 100 + n, Vec3(0.34, 0.34, 0.34));  // some outside the box
     CloudFilter fresh;
     const int na = reused.Apply(c, box, 0.005, &a);
     const int nb = fresh.Apply(c, box, 0.005, &b);
@@ -149,6 +154,63 @@ TEST_CASE("Voxel filter: a reused filter (table grown by rehashing) equals a fre
     CHECK(outside == 0);
   }
   CHECK(max_voxels > 4096);  // non-vacuous: the growth path ran (beyond 4× the first table)
+}
+
+namespace {
+
+// Reference voxel grid: a std::map from voxel index to output slot, slots in order of first
+// point, sums in point order, then the mean (what CloudFilter documents).
+Points ReferenceVoxels(const Points& P, const Aabb& box, double voxel) {
+  std::map<std::array<int64_t, 3>, int> slot;
+  std::vector<Vec3> sum;
+  std::vector<int> cnt;
+  const double inv = 1.0 / voxel;
+  for (int k = 0; k < P.cols(); ++k) {
+    const Vec3 p = P.col(k);
+    if (!(p.array() >= box.min.array()).all() || !(p.array() <= box.max.array()).all()) continue;
+    std::array<int64_t, 3> key;
+    for (int a = 0; a < 3; ++a) key[a] = static_cast<int64_t>((p[a] - box.min[a]) * inv);
+    auto [it, fresh] = slot.emplace(key, static_cast<int>(sum.size()));
+    if (fresh) sum.push_back(p), cnt.push_back(1);
+    else sum[it->second] += p, ++cnt[it->second];
+  }
+  Points out(3, sum.size());
+  for (size_t o = 0; o < sum.size(); ++o) out.col(o) = sum[o] / cnt[o];
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Voxel filter: dense table and hash both equal a reference voxel grid", "[tracking][filter]") {
+  // The small box (61³ voxels) takes the dense table, the large one (111³ > kDenseVoxels) the
+  // hash; the clouds put points on voxel faces (multiples of the voxel from the corner, the
+  // truncation's edge cases), on the box faces, and outside the box. The dense table is reused
+  // across calls (epoch stamps, never cleared): a stale entry would merge voxels of an earlier
+  // cloud into this one's, which the reference would catch.
+  CloudFilter f;
+  for (double half : {0.15, 0.275}) {
+    const Aabb box{Vec3::Constant(-half), Vec3::Constant(half)};
+    REQUIRE((half < 0.2) == (std::pow(std::floor(2 * half / 0.005) + 1, 3) <= CloudFilter::kDenseVoxels));
+    for (int n : {5000, 300, 5000}) {
+      PointCloud c;
+      c.p_W = Random(n, 7 * n + static_cast<int>(1000 * half), Vec3::Constant(1.1 * half));
+      for (int k = 0; k < n / 10; ++k) c.p_W.col(k) = box.min + 0.005 * Vec3(k % 7, k % 11, k % 13);  // on voxel faces
+      c.p_W.col(n - 1) = box.max;  // on the box's far corner
+      c.p_W(0, n - 2) = std::nan("");
+      Points out;
+      const int nv = f.Apply(c, box, 0.005, &out);
+      const Points ref = ReferenceVoxels(c.p_W, box, 0.005);
+      REQUIRE(nv == ref.cols());
+      REQUIRE(nv > 50);
+      CHECK((out.leftCols(nv) - ref).cwiseAbs().maxCoeff() == 0.0);  // bit for bit
+    }
+  }
+  // Negative control: the reference sees a difference in voxel size.
+  PointCloud c;
+  c.p_W = Random(3000, 5, Vec3::Constant(0.1));
+  const Aabb box{Vec3::Constant(-0.15), Vec3::Constant(0.15)};
+  Points out;
+  CHECK(f.Apply(c, box, 0.004, &out) != ReferenceVoxels(c.p_W, box, 0.005).cols());
 }
 
 TEST_CASE("Eigen LDLT backend: the fused 3-column solve equals Eigen's solve", "[tracking][backend]") {

@@ -35,8 +35,16 @@ class CloudFilter {
   /// Output: the first `return value` columns of *out (resized only when too small).
   int Apply(const PointCloud& cloud_W, const Aabb& box_W, double voxel, Points* out, const PixelRoi* roi = nullptr);
 
+ /// Boxes of at most this many voxels use a dense table (8 bytes per voxel, kept across
+  /// calls: at most 8 MB), larger ones a hash; the outputs are the same.
+  static constexpr double kDenseVoxels = 1 << 20;
+
  private:
+  int VoxelizeHashed(const Points& P, const Vec3& lo, double inv, Points* out);
+  int VoxelizeDense(const Points& P, const Vec3& lo, double inv, int64_t nx, int64_t ny, int64_t cells, Points* out);
   std::vector<int> in_box_;
+  std::vector<int64_t> dense_;  // per voxel: epoch << 32 | output slot
+  int64_t epoch_ = 0;
   std::vector<int64_t> keys_;
   std::vector<int> slot_out_;
   std::vector<int> counts_;
