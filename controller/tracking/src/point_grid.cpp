@@ -342,17 +342,21 @@ int PointGrid::NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, P
   // the edge cell). So if p's best is no farther than those faces (Done(1), the test a query
   // ends with), no unread query is as near and the recorded j is exact, ties included.
   // The rest (p far from every query) search a grid over Q.
+  // By cell (the points are sorted by cell, so c is each point's own cell without CellCoord).
   int fallback = 0;
-  for (int s = 0; s < n; ++s) {
-    const double pa[3] = {xs_[s], ys_[s], zs_[s]};
-    const int c[3] = {CellCoord(pa[0], 0), CellCoord(pa[1], 1), CellCoord(pa[2], 2)};
-    if (sj_[s] >= 0 && Done(c, pa, 1, sb_[s])) {
-      p_nn[index_[s]] = static_cast<int>(sj_[s]);
-      continue;
-    }
-    if (fallback++ == 0) q_grid->Build(Q, m);
-    p_nn[index_[s]] = q_grid->Nearest(Vec3(pa[0], pa[1], pa[2]));
-  }
+  int c[3], cell = 0;
+  for (c[2] = 0; c[2] < n_[2]; ++c[2])
+    for (c[1] = 0; c[1] < n_[1]; ++c[1])
+      for (c[0] = 0; c[0] < n_[0]; ++c[0], ++cell)
+        for (int s = start_[cell]; s < start_[cell + 1]; ++s) {
+          const double pa[3] = {xs_[s], ys_[s], zs_[s]};
+          if (sj_[s] >= 0 && Done(c, pa, 1, sb_[s])) {
+            p_nn[index_[s]] = static_cast<int>(sj_[s]);
+            continue;
+          }
+          if (fallback++ == 0) q_grid->Build(Q, m);
+          p_nn[index_[s]] = q_grid->Nearest(Vec3(pa[0], pa[1], pa[2]));
+        }
   return fallback;
 }
 
