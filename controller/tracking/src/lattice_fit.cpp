@@ -55,47 +55,98 @@ Mat3 PolarNewton(const Mat3& F) {
 // The step is mapped to SO(3) by the Cayley transform C(θ) (exactly orthogonal, equal to
 // exp([θ]×) up to O(θ³), so convergence stays quadratic) and the 3×3 system is solved by its
 // adjugate: no trigonometry, no library calls in the per-node hot loop.
+// One Newton step of RefineRotation from R (3×3 arrays, column-major), written once for a
+// scalar and for a 2-lane vector (two nodes at a time): each lane does the same IEEE
+// operations in the same order, so both give the same bits. H = tr M · I − sym M is solved
+// by its adjugate (one division, no dependent chain of divisions and square roots as in a
+// Cholesky); h00, c22 (= h00 h11 − h10²) and det H are its leading minors (Sylvester).
+template <class T>
+struct NewtonStepOut {
+  T h00, c22, det, a2;  // H positive definite iff h00, c22, det > 0; a2 = |θ|²
+  T Rn[9];              // C(θ) R
+};
+
+template <class T>
+inline void NewtonStep(const T* F, const T* R, NewtonStepOut<T>* o) {
+  T M[9];  // F Rᵀ, column-major: M(r, c) = Σ_k F(r, k) R(c, k)
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) M[r + 3 * c] = F[r] * R[c] + F[r + 3] * R[c + 3] + F[r + 6] * R[c + 6];
+  const T v0 = M[2 + 3] - M[1 + 6], v1 = M[0 + 6] - M[2], v2 = M[1] - M[0 + 3];
+  const T tr = M[0] + M[4] + M[8];
+  const T h00 = tr - M[0], h11 = tr - M[4], h22 = tr - M[8];
+  const T h10 = -0.5 * (M[1] + M[3]), h20 = -0.5 * (M[2] + M[6]), h21 = -0.5 * (M[5] + M[7]);
+  const T c00 = h11 * h22 - h21 * h21, c01 = h20 * h21 - h10 * h22, c02 = h10 * h21 - h11 * h20;
+  const T c11 = h00 * h22 - h20 * h20, c12 = h10 * h20 - h00 * h21, c22 = h00 * h11 - h10 * h10;
+  const T det = h00 * c00 + h10 * c01 + h20 * c02;
+  const T inv = 1.0 / det;
+  const T t0 = (c00 * v0 + c01 * v1 + c02 * v2) * inv;
+  const T t1 = (c01 * v0 + c11 * v1 + c12 * v2) * inv;
+  const T t2 = (c02 * v0 + c12 * v1 + c22 * v2) * inv;
+  o->h00 = h00, o->c22 = c22, o->det = det;
+  o->a2 = t0 * t0 + t1 * t1 + t2 * t2;
+  // Cayley: C = I + 2/(1 + |u|²) ([u]× + [u]×²), u = θ/2, [u]×² = u uᵀ − |u|² I written out.
+  const T u0 = 0.5 * t0, u1 = 0.5 * t1, u2 = 0.5 * t2, uu = u0 * u0 + u1 * u1 + u2 * u2;
+  const T k = 2.0 / (1.0 + uu);
+  const T C[3][3] = {{1.0 + k * (u0 * u0 - uu), k * (u0 * u1 - u2), k * (u0 * u2 + u1)},
+                     {k * (u1 * u0 + u2), 1.0 + k * (u1 * u1 - uu), k * (u1 * u2 - u0)},
+                     {k * (u2 * u0 - u1), k * (u2 * u1 + u0), 1.0 + k * (u2 * u2 - uu)}};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) o->Rn[r + 3 * c] = C[r][0] * R[3 * c] + C[r][1] * R[1 + 3 * c] + C[r][2] * R[2 + 3 * c];
+}
+
+// Step outcome of one lane: 0 = go on, 1 = converged, −1 = too far (caller: cold polar).
+// Accepts Rn into R unless too far. |θ| >= 0.5 is beyond where one Newton step is
+// trustworthy (also NaN). Quadratic convergence: after a step of |θ| < 1e-5 rad the
+// remaining error is O(|θ|²) ~ 1e-10 rad, far below what the fit can see (an edge of a few
+// cm moves by < 1e-11 m); stopping there saves the confirming iteration on most nodes.
+inline int AcceptStep(double h00, double c22, double det, double a2, const double* Rn, double* R, int stride) {
+  if (!(h00 > 0 && c22 > 0 && det > 0)) return -1;
+  if (!(a2 < 0.25)) return -1;
+  if (a2 > 0)
+    for (int q = 0; q < 9; ++q) R[q] = Rn[stride * q];
+  return a2 < 1e-10 ? 1 : 0;
+}
+
 bool RefineRotation(const Mat3& F, Mat3* R) {
+  NewtonStepOut<double> o;
   for (int it = 0; it < 8; ++it) {
-    Mat3 M;  // F Rᵀ, unrolled (Eigen emitted a call for the 3×3 product here)
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) M(r, c) = F(r, 0) * (*R)(c, 0) + F(r, 1) * (*R)(c, 1) + F(r, 2) * (*R)(c, 2);
-    const double v0 = M(2, 1) - M(1, 2), v1 = M(0, 2) - M(2, 0), v2 = M(1, 0) - M(0, 1);
-    const double tr = M.trace();
-    // H = tr M · I − sym M, solved by its adjugate (one division, no dependent chain of
-    // divisions and square roots as in a Cholesky); not positive definite (Sylvester: the
-    // leading minors h00, h00 h11 − h10², det H): too far from the maximum.
-    const double h00 = tr - M(0, 0), h11 = tr - M(1, 1), h22 = tr - M(2, 2);
-    const double h10 = -0.5 * (M(1, 0) + M(0, 1)), h20 = -0.5 * (M(2, 0) + M(0, 2)), h21 = -0.5 * (M(2, 1) + M(1, 2));
-    const double c00 = h11 * h22 - h21 * h21, c01 = h20 * h21 - h10 * h22, c02 = h10 * h21 - h11 * h20;
-    const double c11 = h00 * h22 - h20 * h20, c12 = h10 * h20 - h00 * h21, c22 = h00 * h11 - h10 * h10;
-    const double det = h00 * c00 + h10 * c01 + h20 * c02;
-    if (!(h00 > 0 && c22 > 0 && det > 0)) return false;
-    const double inv = 1.0 / det;
-    const double t0 = (c00 * v0 + c01 * v1 + c02 * v2) * inv;
-    const double t1 = (c01 * v0 + c11 * v1 + c12 * v2) * inv;
-    const double t2 = (c02 * v0 + c12 * v1 + c22 * v2) * inv;
-    const double a2 = t0 * t0 + t1 * t1 + t2 * t2;
-    if (!(a2 < 0.25)) return false;  // |θ| >= 0.5: beyond where one Newton step is trustworthy (also NaN)
-    if (a2 > 0) {
-      // Cayley: C = I + 2/(1 + |u|²) ([u]× + [u]×²), u = θ/2.
-      // [u]×² = u uᵀ − |u|² I, written out (no 3×3 product calls).
-      const double u0 = 0.5 * t0, u1 = 0.5 * t1, u2 = 0.5 * t2, uu = u0 * u0 + u1 * u1 + u2 * u2;
-      const double k = 2.0 / (1.0 + uu);
-      const double C[3][3] = {{1.0 + k * (u0 * u0 - uu), k * (u0 * u1 - u2), k * (u0 * u2 + u1)},
-                              {k * (u1 * u0 + u2), 1.0 + k * (u1 * u1 - uu), k * (u1 * u2 - u0)},
-                              {k * (u2 * u0 - u1), k * (u2 * u1 + u0), 1.0 + k * (u2 * u2 - uu)}};
-      Mat3 Rn;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) Rn(r, c) = C[r][0] * (*R)(0, c) + C[r][1] * (*R)(1, c) + C[r][2] * (*R)(2, c);
-      *R = Rn;
-    }
-    // Quadratic convergence: after a step of |θ| < 1e-5 rad the remaining error is O(|θ|²)
-    // ~ 1e-10 rad, far below what the fit can see (an edge of a few cm moves by < 1e-11 m);
-    // stopping here saves the confirming iteration on most nodes.
-    if (a2 < 1e-10) return true;
+    NewtonStep(F.data(), R->data(), &o);
+    const int r = AcceptStep(o.h00, o.c22, o.det, o.a2, o.Rn, R->data(), 1);
+    if (r != 0) return r > 0;
   }
   return false;
+}
+
+// RefineRotation for two nodes at once, in the two lanes of an SSE2 vector (x86-64's
+// baseline): the refine is a long dependent chain (products, adjugate, two divisions,
+// Cayley), so a single node leaves the FP units mostly idle. ok[l] as RefineRotation's
+// result for lane l; a lane that has stopped is carried along but no longer written.
+typedef double V2 __attribute__((vector_size(16)));
+inline V2 Load2(const double* p) {  // unaligned (8-byte) load / store of two doubles
+  V2 v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store2(double* p, V2 v) { __builtin_memcpy(p, &v, sizeof v); }
+
+void RefineRotationPair(const Mat3& Fa, const Mat3& Fb, Mat3* Ra, Mat3* Rb, bool ok[2]) {
+  V2 F[9], R[9];
+  for (int q = 0; q < 9; ++q) F[q] = V2{Fa.data()[q], Fb.data()[q]}, R[q] = V2{Ra->data()[q], Rb->data()[q]};
+  double* out[2] = {Ra->data(), Rb->data()};
+  bool active[2] = {true, true};
+  ok[0] = ok[1] = false;
+  NewtonStepOut<V2> o;
+  for (int it = 0; it < 8 && (active[0] || active[1]); ++it) {
+    NewtonStep(F, R, &o);
+    for (int l = 0; l < 2; ++l) {
+      if (!active[l]) continue;
+      double Rn[9];
+      for (int q = 0; q < 9; ++q) Rn[q] = o.Rn[q][l];
+      const int r = AcceptStep(o.h00[l], o.c22[l], o.det[l], o.a2[l], Rn, out[l], 1);
+      if (r != 0) active[l] = false, ok[l] = r > 0;
+    }
+    for (int q = 0; q < 9; ++q) R[q] = V2{out[0][q], out[1][q]};
+  }
 }
 
 }  // namespace
@@ -202,6 +253,17 @@ LatticeFitter::LatticeFitter(const lattice::LatticeModel& model, const LatticeFi
       rest_edge_.col(e) = 0.5 * w[e] * (su.col(i) - su.col(idx[e]));
       rest_sq_[i] += 0.5 * w[e] * (su.col(i) - su.col(idx[e])).squaredNorm();
     }
+  // Per CSR edge e = (i, j): the rest edge of the reverse entry (j, i), for the scatter.
+  scat_re_.resize(3, idx.size());
+  for (int i = 0; i < nl; ++i)
+    for (int e = off[i]; e < off[i + 1]; ++e) {
+      const int j = idx[e];
+      const int* it = std::lower_bound(idx.data() + off[j], idx.data() + off[j + 1], i);
+      SB_CHECK(it != idx.data() + off[j + 1] && *it == i);
+      scat_re_.col(e) = rest_edge_.col(it - idx.data());
+    }
+  scat_gre_.resize(3, idx.size());
+  own_.resize(3, nl);
   rest_edge_sum_.setZero(3, nl);
   for (int i = 0; i < nl; ++i)
     for (int e = off[i]; e < off[i + 1]; ++e) rest_edge_sum_.col(i) += rest_edge_.col(e);
@@ -283,7 +345,7 @@ void LatticeFitter::Analyze() {
   analyzed_ = nf == 0 || solver_->Analyze(A_ff_);
 }
 
-double LatticeFitter::Rotations(const Points& s, bool warm, bool energy, lattice::Rotations* R) const {
+double LatticeFitter::Rotations(const Points& s, bool warm, bool energy, lattice::Rotations* R) {
   const lattice::LatticeModel& m = *model_;
   const int nl = m.NumNodes();
   if (static_cast<int>(R->size()) != nl) {
@@ -293,31 +355,87 @@ double LatticeFitter::Rotations(const Points& s, bool warm, bool energy, lattice
   const auto& off = m.NeighbourOffsets();
   const auto& idx = m.NeighbourIndices();
   const auto& w = m.NeighbourWeights();
-  double E = 0.0;
-  for (int i = 0; i < nl; ++i) {
-    // F_i = Σ_j w_ij e_ij e^uᵀ_ij (here with the w/2-weighted rest edges: same rotation),
-    // e_ij = s_i − s_j split as s_i (Σ_j e^u_ij)ᵀ − Σ_j s_j e^uᵀ_ij: one outer product per
-    // edge, no difference vector (equal up to round-off). The edge lengths ‖e_ij‖² only feed
-    // the energy, so they are summed only when it is asked for.
+  nb_.setZero(3, nl);
+  double* nb = nb_.data();
+  // F_i = Σ_j w_ij e_ij e^uᵀ_ij (here with the w/2-weighted rest edges: same rotation),
+  // e_ij = s_i − s_j split as s_i (Σ_j e^u_ij)ᵀ − Σ_j s_j e^uᵀ_ij: one outer product per
+  // edge, no difference vector (equal up to round-off). The edge lengths ‖e_ij‖² only feed
+  // the energy, so they are summed only when it is asked for.
+  auto covariance = [&](int i, Mat3* F, double* sq_out) {
     const Vec3 si = s.col(i);
-    double g[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // Σ_j s_j e^uᵀ_ij, row-major
-    double sq = 0.0;
+    // Σ_j s_j e^uᵀ_ij, nine accumulators in registers, in SSE2 pairs: (g_r0, g_r1) for each
+    // row r, (g02, g12) and g22 alone. Each entry still sums s_j[r] · e^u[c] over the edges in
+    // order (as an array GCC kept them in memory: nine store -> load round trips per edge).
+    V2 a0 = {0, 0}, a1 = {0, 0}, a2 = {0, 0}, a3 = {0, 0};
+    double g22 = 0;
+    const double* sd = s.data();
+    const double* red = rest_edge_.data();
     for (int e = off[i]; e < off[i + 1]; ++e) {
-      const double* sj = s.col(idx[e]).data();
-      const double* re = rest_edge_.col(e).data();
-      for (int r = 0; r < 3; ++r) g[3 * r] += sj[r] * re[0], g[3 * r + 1] += sj[r] * re[1], g[3 * r + 2] += sj[r] * re[2];
-      if (energy) sq += 0.5 * w[e] * (si - s.col(idx[e])).squaredNorm();
+      const double* sj = sd + 3 * idx[e];
+      const double* re = red + 3 * e;
+      const V2 re01 = Load2(re);
+      a0 += sj[0] * re01, a1 += sj[1] * re01, a2 += sj[2] * re01;
+      a3 += Load2(sj) * re[2], g22 += sj[2] * re[2];
     }
-    const Vec3 rs = rest_edge_sum_.col(i);
-    Mat3 F;
+    const double g00 = a0[0], g01 = a0[1], g10 = a1[0], g11 = a1[1], g20 = a2[0], g21 = a2[1], g02 = a3[0], g12 = a3[1];
+    double sq = 0.0;
+    if (energy)
+      for (int e = off[i]; e < off[i + 1]; ++e) sq += 0.5 * w[e] * (si - s.col(idx[e])).squaredNorm();
+    const double* rs = rest_edge_sum_.col(i).data();
+    const double g[9] = {g00, g01, g02, g10, g11, g12, g20, g21, g22};  // row-major
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) F(r, c) = si[r] * rs[c] - g[3 * r + c];
-    if (!F.allFinite()) continue;
-    Mat3& Ri = (*R)[i];
-    if (!options_.fast_rotations) Ri = PolarSvd(F);
-    else if (!(warm && RefineRotation(F, &Ri))) Ri = PolarNewton(F);
-    // Σ_j (w/2)‖e − R e^u‖² = Σ (w/2)‖e‖² + Σ (w/2)‖e^u‖² − tr(Rᵀ F_i), F_i with full w.
-    if (energy) E += gamma_[i] * (sq + rest_sq_[i] - 2.0 * (Ri.cwiseProduct(F)).sum());
+      for (int c = 0; c < 3; ++c) (*F)(r, c) = si[r] * rs[c] - g[3 * r + c];
+    *sq_out = sq;
+  };
+  const bool refine = options_.fast_rotations && warm;
+  double E = 0.0;
+  for (int i0 = 0; i0 < nl; i0 += 2) {
+    const int n = std::min(2, nl - i0);  // nodes i0 (and i0 + 1) together
+    Mat3 F[2];
+    double sq[2];
+    bool finite[2], done[2] = {false, false};
+    for (int l = 0; l < n; ++l) covariance(i0 + l, &F[l], &sq[l]), finite[l] = F[l].allFinite();
+    // Non-finite F: R_i is kept (and the solve's finiteness check reports the cause).
+    if (refine && n == 2 && finite[0] && finite[1]) {
+      RefineRotationPair(F[0], F[1], &(*R)[i0], &(*R)[i0 + 1], done);
+      for (int l = 0; l < 2; ++l)
+        if (!done[l]) (*R)[i0 + l] = PolarNewton(F[l]);
+    } else {
+      for (int l = 0; l < n; ++l) {
+        if (!finite[l]) continue;
+        Mat3& Ri = (*R)[i0 + l];
+        if (!options_.fast_rotations) Ri = PolarSvd(F[l]);
+        else if (!(refine && RefineRotation(F[l], &Ri))) Ri = PolarNewton(F[l]);
+      }
+    }
+    for (int l = 0; l < n; ++l) {
+      const int i = i0 + l;
+      const Mat3& Ri = (*R)[i];
+      // Σ_j (w/2)‖e − R e^u‖² = Σ (w/2)‖e‖² + Σ (w/2)‖e^u‖² − tr(Rᵀ F_i), F_i with full w.
+      if (energy && finite[l]) E += gamma_[i] * (sq[l] + rest_sq_[i] - 2.0 * (Ri.cwiseProduct(F[l])).sum());
+      // The next right-hand side's rotated rest edges, scattered while R_i is at hand: node
+      // j's b_j needs R_i γ_i e^u_ji for every neighbour i. The CSR rows are sorted, so every
+      // b_j still sums its neighbours in ascending order: the same sums, bit for bit, as the
+      // per-row gather this replaces (which re-read 9 entries of R_i per edge).
+      const double* Rc = Ri.data();  // column-major
+      // R_i copied to registers: through the pointer GCC reloaded it after every store to b
+      // (which might alias it).
+      // Rows 0, 1 in an SSE2 pair, row 2 alone; per entry the same sum as written out.
+      const V2 q01 = Load2(Rc), q34 = Load2(Rc + 3), q67 = Load2(Rc + 6);
+      const double q2 = Rc[2], q5 = Rc[5], q8 = Rc[8];
+      const double* sg = scat_gre_.data();
+      for (int e = off[i]; e < off[i + 1]; ++e) {
+        const double r0 = sg[3 * e], r1 = sg[3 * e + 1], r2 = sg[3 * e + 2];
+        double* b = nb + 3 * idx[e];
+        Store2(b, Load2(b) + (q01 * r0 + q34 * r1 + q67 * r2));
+        b[2] += q2 * r0 + q5 * r1 + q8 * r2;
+      }
+      const double* rsum = rest_edge_sum_.col(i).data();  // own_ = R_i rest_edge_sum_ (unrolled: Eigen made a call)
+      double* ow = own_.col(i).data();
+      ow[0] = Rc[0] * rsum[0] + Rc[3] * rsum[1] + Rc[6] * rsum[2];
+      ow[1] = Rc[1] * rsum[0] + Rc[4] * rsum[1] + Rc[7] * rsum[2];
+      ow[2] = Rc[2] * rsum[0] + Rc[5] * rsum[1] + Rc[8] * rsum[2];
+    }
   }
   return E;
 }
@@ -368,13 +486,20 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   for (int t = 0; t < m.NumTets(); ++t)
     if (tet_matched_[t])
       for (int k = 0; k < 4; ++k) gamma_[m.Tets()(k, t)] = options_.gamma_matched;
+  // Scattered rest edges γ_i e^u_ji (see Rotations); the paper system's b has no γ_j inside
+  // (its 1.0 · e^u is exact, so the plain edge).
+  const auto& off = m.NeighbourOffsets();
+  const auto& idx = m.NeighbourIndices();
+  const auto& w = m.NeighbourWeights();
+  if (sym)
+    for (int i = 0; i < nl; ++i)
+      for (int e = off[i]; e < off[i + 1]; ++e) scat_gre_.col(e) = gamma_[i] * scat_re_.col(e);
+  else
+    scat_gre_ = scat_re_;
 
   // Assemble A = Γ L (+ symmetric variant) + λ BᵀB into the fixed pattern.
   double* Av = A_.valuePtr();
   std::fill(Av, Av + A_.nonZeros(), 0.0);
-  const auto& off = m.NeighbourOffsets();
-  const auto& idx = m.NeighbourIndices();
-  const auto& w = m.NeighbourWeights();
   for (int i = 0; i < nl; ++i)
     for (int e = off[i]; e < off[i + 1]; ++e) {
       const double we = sym ? 0.5 * w[e] * (gamma_[i] + gamma_[idx[e]]) : gamma_[i] * w[e];
@@ -429,22 +554,16 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
     for (int a = 0; a < nf; ++a) {
       const int i = free_[a];
-      // b_i = Σ_j (w_ij/2)(γ_i R_i + γ_j R_j) e^u_ij (symmetric), γ_i Σ_j (w_ij/2)(R_i + R_j) e^u_ij (paper).
-      // Unrolled (Eigen left the 3×3 times column products as calls here).
-      double nb0 = 0.0, nb1 = 0.0, nb2 = 0.0;
-      for (int e = off[i]; e < off[i + 1]; ++e) {
-        const double* Rj = (*R)[idx[e]].data();  // column-major
-        const double* re = rest_edge_.col(e).data();
-        const double gj = sym ? gamma_[idx[e]] : 1.0;
-        const double r0 = gj * re[0], r1 = gj * re[1], r2 = gj * re[2];
-        nb0 += Rj[0] * r0 + Rj[3] * r1 + Rj[6] * r2;
-        nb1 += Rj[1] * r0 + Rj[4] * r1 + Rj[7] * r2;
-        nb2 += Rj[2] * r0 + Rj[5] * r1 + Rj[8] * r2;
+      // b_i = Σ_j (w_ij/2)(γ_i R_i + γ_j R_j) e^u_ij (symmetric), γ_i Σ_j (w_ij/2)(R_i + R_j) e^u_ij
+      // (paper); both parts were formed by Rotations (nb_: the R_j terms, own_: R_i Σ_j e^u_ij).
+      const double* nb = nb_.col(i).data();
+      const double* own = own_.col(i).data();
+      const double* dr = data_rhs_.col(i).data();
+      const double gi = gamma_[i];
+      for (int d = 0; d < 3; ++d) {
+        const double bi = sym ? gi * own[d] + nb[d] : gi * (own[d] + nb[d]);
+        rhs_(a, d) = (bi + dr[d]) + rhs_known_(a, d);
       }
-      const Vec3 nb(nb0, nb1, nb2);
-      const Vec3 own = (*R)[i] * rest_edge_sum_.col(i);
-      const Vec3 bi = sym ? Vec3(gamma_[i] * own + nb) : Vec3(gamma_[i] * (own + nb));
-      rhs_.row(a) = (bi + data_rhs_.col(i)).transpose() + rhs_known_.row(a);
     }
     if (!solver_->Solve(rhs_, &x_)) {
       res.status = FitStatus::kSolveFailed;

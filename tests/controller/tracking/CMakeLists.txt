@@ -20,3 +20,6 @@ if(TARGET softbench::sim AND TARGET softbench::render)
   softbench_add_test(test_tracking_floor SOURCES test_tracking_floor.cpp
                      LIBS softbench::tracking softbench::sim softbench::render)
 endif()
+# The flip-flop kernels (rotation fit, right-hand side, solve) against dense references.
+softbench_add_test(test_lattice_fit_kernels SOURCES test_lattice_fit_kernels.cpp LIBS softbench::tracking)
+target_include_directories(test_lattice_fit_kernels PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../lattice)

@@ -2,7 +2,9 @@
 // (8×4×4), and sparse-backend timings at 15×3×3, 8×8×3, 8×4×4 and 16×16×6.
 // Single thread, std::chrono medians. Clouds are rendered beforehand (synthetic camera,
 // D435-level noise, a ping-pong bend/twist sequence) so only the tracker is timed.
-//   tracking_bench [--frames N] [--reps R] [--smoke] [--no-backends]
+//   tracking_bench [--frames N] [--reps R] [--smoke] [--no-backends] [--dump FILE]
+// --dump writes every frame's s^c and R_i (doubles, native order) so that two builds can be
+// compared for equality up to round-off (e.g. an optimised flip-flop against the old one).
 #include <time.h>
 
 #include <algorithm>
@@ -35,6 +37,8 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+FILE* g_dump = nullptr;
+
 void BenchTracking(const sb::testing::ObjectFixture& f, int frames, int seq, const TrackerOptions& base) {
   const lattice::LatticeModel model = lattice::LatticeModel::Build(f.p_u, sb::testing::DefaultOptions(f));
   sb::testing::ScriptOptions o = sb::testing::DefaultScript(f.name);
@@ -61,6 +65,11 @@ void BenchTracking(const sb::testing::ObjectFixture& f, int frames, int seq, con
       const double c0 = CpuMs();
       const TrackResult r = tr.Track(clouds[k % clouds.size()], cam.Centre(), {}, &view);
       cpu.push_back(CpuMs() - c0);
+      if (g_dump) {
+        const Points& s = tr.LatticeShape();
+        std::fwrite(s.data(), sizeof(double), s.size(), g_dump);
+        for (const Mat3& Ri : tr.NodeRotations()) std::fwrite(Ri.data(), sizeof(double), 9, g_dump);
+      }
       if (r.status == TrackStatus::kTrackingLost || r.status == TrackStatus::kSolveFailed) ++lost;
       filt.push_back(r.ms.filter), vis.push_back(r.ms.visibility), icp.push_back(r.ms.icp);
       corr.push_back(r.ms.correspondences), def.push_back(r.ms.deformation), total.push_back(r.ms.total);
@@ -141,22 +150,28 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--reps") && a + 1 < argc) reps = std::atoi(argv[++a]);
     else if (!std::strcmp(argv[a], "--smoke")) smoke = true;
     else if (!std::strcmp(argv[a], "--no-backends")) backends = false;
+    else if (!std::strcmp(argv[a], "--dump") && a + 1 < argc) {
+      g_dump = std::fopen(argv[++a], "wb");
+      if (!g_dump) return std::fprintf(stderr, "tracking_bench: cannot write %s\n", argv[a]), 2;
+    }
     else if (!std::strcmp(argv[a], "--cold-rotations")) base.fit.warm_rotations = false;
     else if (!std::strcmp(argv[a], "--energy-tol") && a + 1 < argc) base.fit.energy_tolerance = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--ff-tol") && a + 1 < argc) base.fit.tolerance = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--ff-max") && a + 1 < argc) base.fit.max_iterations = std::atoi(argv[++a]);
+    else if (!std::strcmp(argv[a], "--anderson") && a + 1 < argc) base.fit.anderson_depth = std::atoi(argv[++a]);
     else if (!std::strcmp(argv[a], "--icp-max") && a + 1 < argc) base.icp.max_iterations = std::atoi(argv[++a]);
     else if (!std::strcmp(argv[a], "--icp-tol") && a + 1 < argc) base.icp.tolerance = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--rounds") && a + 1 < argc) base.correspondence_rounds = std::atoi(argv[++a]);
     else {
-      std::fprintf(stderr, "usage: tracking_bench [--frames N] [--reps R] [--smoke] [--no-backends] [--cold-rotations] [--energy-tol X]"
-                   " [--ff-tol M] [--ff-max N] [--icp-max N] [--icp-tol M] [--rounds N]\n");
+      std::fprintf(stderr, "usage: tracking_bench [--frames N] [--reps R] [--smoke] [--no-backends] [--dump FILE] [--cold-rotations] [--energy-tol X]"
+                   " [--ff-tol M] [--ff-max N] [--anderson D] [--icp-max N] [--icp-tol M] [--rounds N]\n");
       return 2;
     }
   }
   if (smoke) frames = 5, reps = 3, seq = 3;
   std::printf("tracking per frame, medians over %d frames (single thread):\n", frames);
   for (const auto& f : sb::testing::AllObjects()) BenchTracking(f, frames, seq, base);
+  if (g_dump) std::fclose(g_dump);
   if (!backends) return 0;
   std::printf("sparse backends, medians over %d reps:\n", reps);
   const std::vector<std::array<int, 3>> sizes =

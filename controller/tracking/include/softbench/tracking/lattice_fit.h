@@ -159,8 +159,9 @@ class LatticeFitter {
 
  private:
   /// R_i at s (warm: refined from the R_i given); returns the ARAP part of E at (s, R) if
-  /// `energy`, else 0 (the edge lengths are then not summed).
-  double Rotations(const Points& s, bool warm, bool energy, lattice::Rotations* R) const;
+  /// `energy`, else 0 (the edge lengths are then not summed). Also forms the rotation parts
+  /// of the next right-hand side (nb_, own_) from the new R.
+  double Rotations(const Points& s, bool warm, bool energy, lattice::Rotations* R);
   double DataEnergy(const std::vector<int>& matched, const Points& targets, const Points& s) const;
   void Analyze();
 
@@ -182,6 +183,9 @@ class LatticeFitter {
   Points data_rhs_, b_, s_new_;
   Points rest_edge_;            // per CSR edge e = (i, j): (w_ij / 2) (s^u_i − s^u_j)
   Points rest_edge_sum_;        // per node: Σ_e rest_edge_ (the R_i-rotated part of b_i)
+  Points scat_re_;              // per CSR edge e = (i, j): rest_edge_ of the reverse edge (j, i)
+  Points scat_gre_;             // per call: γ_i scat_re_ (symmetric) or scat_re_ (paper)
+  Points nb_, own_;             // per node j: Σ_i R_i scat_gre_(i→j), and R_j rest_edge_sum_ (see Rotations)
   Eigen::MatrixXd aa_dg_, aa_df_;  // Anderson history: differences of g(s) and of f = g(s) − s
   Eigen::VectorXd aa_g_, aa_f_;    // the last g(s) and f, free nodes flattened (x, y, z per node)
   std::vector<double> rest_sq_;  // per node: Σ_j (w_ij / 2) ‖s^u_i − s^u_j‖²
