@@ -283,7 +283,7 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
       // Start phase (after construction / Reset, until the pose settles): the start shape may
       // be a few cm off, which the normal crop hides (see RecoveryOptions).
       const RecoveryOptions& ro = options_.recovery;
-      const Points s_before = s_work_;
+      s_before_ = s_work_;  // member scratch: same size every frame, no allocation
       while (r.recovery_passes < ro.max_passes) {
         ++r.recovery_passes;
         // Wide crop around the current estimate: the far end of the cloud shows the slide.
@@ -292,13 +292,13 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
         if (nr < options_.min_matched_points) break;
         const IcpResult rec = AlignRigid(p_vis_, &n_vis_, nr, d_f_, cloud_tree_, ro.icp, Isometry3::Identity(), &icp_scratch_);
         if (!rec.ok) break;
-        const Points s_pass = s_work_;
+        s_pass_ = s_work_;
         ApplyRigid(rec.X);
         r.icp_rmse = rec.rmse;
         r.icp_iterations += rec.iterations;
         r.icp_converged = rec.converged;
         // A pass that no longer moves the estimate: the rigid pose has converged.
-        if ((s_work_ - s_pass).colwise().norm().maxCoeff() < ro.min_motion) break;
+        if ((s_work_ - s_pass_).colwise().norm().maxCoeff() < ro.min_motion) break;
       }
       // A crop around the recovered estimate for the deformation (a little wider than the
       // normal one: the estimate may still be a few mm off, and a cut-off end would pull it back).
@@ -308,7 +308,7 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
         return lost(TrackStatus::kTrackingLost, std::to_string(nd) + " cloud points in the recovered crop box");
       // Rigid-only while the pose is still moving (a deformation fitted now would absorb the
       // offset); a frame whose passes moved no node by more than settle_motion ends the phase.
-      r.recovery_motion = (s_work_ - s_before).colwise().norm().maxCoeff();
+      r.recovery_motion = (s_work_ - s_before_).colwise().norm().maxCoeff();
       // (Never with known nodes: the fit is what holds them at the gripper positions.)
       skip_deformation = ro.rigid_only && nk == 0 && r.recovery_motion > ro.settle_motion;
     }

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 
 #include "tracking_script.h"
 
@@ -300,18 +301,19 @@ TEST_CASE("Tracker: robustness to dropout, an occluding gripper and a start offs
 TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm by frame 5 with the recovery mode", "[tracking][tracker][slow]") {
   for (const ObjectFixture& f : sb::testing::AllObjects()) {
     DYNAMIC_SECTION(f.name) {
-      auto run = [&](bool recovery) {
+      auto run = [&](bool recovery, int rec_max_points = TrackerOptions().recovery.icp.max_points) {
         sb::testing::ScriptOptions o;
         o.tracker.fit = LatticeFitOptions::CameraTuned();
         o.tracker.recovery.enabled = recovery;
+        o.tracker.recovery.icp.max_points = rec_max_points;
         o.ramp_frames = 0;
         o.hold_frames = 8;
         o.noise.sigma_at_06 = 0.0027;
         o.start_error.linear() = Eigen::AngleAxisd(10.0 * M_PI / 180, Vec3(0.3, -0.4, 1).normalized()).toRotationMatrix();
         o.start_error.translation() = Vec3(0.03, 0.0, 0.0);
         const auto r = sb::testing::RunScript(f, o);
-        std::printf("[figures] %-6s start offset 3 cm + 10 deg, recovery %s, RMS per frame [mm]:", f.name.c_str(),
-                    recovery ? "on " : "off");
+        std::printf("[figures] %-6s start offset 3 cm + 10 deg, recovery %s (passes' ICP max_points %d), RMS per frame [mm]:",
+                    f.name.c_str(), recovery ? "on " : "off", rec_max_points);
         for (double e : r.rms) std::printf(" %.1f", 1e3 * e);
         std::printf("\n[figures] %-6s   recovery motion [mm] (passes) per frame:", f.name.c_str());
         for (size_t k = 0; k < r.rms.size(); ++k) std::printf(" %.1f (%d)", 1e3 * r.recovery_motion[k], r.recovery_passes[k]);
@@ -322,12 +324,19 @@ TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm by frame 5 wi
       const auto on = run(true);
       CHECK(on.finite);
       CHECK(on.lost_frames == 0);
-      // Sheet: NOT met (measured 5.9-6.8 mm from frame 1: the wide-crop rigid ICP settles
-      // ~6 mm off on the noisy sheet); regression bound ~1.15x measured.
-      const double bound = f.name == "sheet" ? 0.0075 : 0.005;
+      // All three under 5 mm from frame 5 (measured seed 1, frames 5-8: rope 4.8 4.6 3.2 1.8,
+      // sheet 1.7 1.3 2.1 2.2, volume 1.1 1.3 1.4 2.9 mm).
       for (size_t k = 5; k < on.rms.size(); ++k) {
         INFO("frame " << k);
-        CHECK(on.rms[k] < bound);
+        CHECK(on.rms[k] < 0.005);
+      }
+      if (f.name == "sheet") {
+        // Negative control for the session-6 fix: the passes' ICP with the normal path's
+        // strided 300-point subsample (stride 4 on the 38-column sheet keeps only the even
+        // columns, so never the +x edge) settles ~6 mm off along x (measured 5.9-6.8 mm).
+        const auto strided = run(true, 300);
+        CHECK(strided.final_rms > 0.005);
+        CHECK(strided.final_rms > 2.0 * on.final_rms);
       }
       const auto off = run(false);
       if (f.name != "volume") {
@@ -360,12 +369,61 @@ TEST_CASE("Tracker: the recovery start phase is quiet on aligned starts", "[trac
             if (r.recovery_passes[k] > 0) ++frames, last = static_cast<int>(k);
           std::printf("[figures] recovery start phase %-6s %s sigma %.4f: %d recovery frames (last %d), final RMS %.2f mm\n",
                       f.name.c_str(), grippers ? "held" : "free", sigma, frames, last, 1e3 * r.final_rms);
+          // Free: measured 1 frame (frame 0) except the noisy volume, 3 (frames 0-2: the
+          // all-point passes move it 2-3 mm there) and the noisy rope (10, capped).
           if (grippers) CHECK(frames == 0);
           else if (f.name == "rope" && sigma > 0) CHECK(last < cap);
-          else CHECK(frames == 1);
+          else CHECK(frames <= 3);
           CHECK(last < cap);  // only at the start
         }
       }
+}
+
+// Session 5 reported that recovery point_weight 0.3 / 3, crop_margin 3 cm and fit_margin 1 cm
+// gave the same start-offset figures as the defaults. They do reach the passes: on the sheet
+// the point weight is inert by geometry (flat source, see the ICP test "point-to-point weight
+// is inert on a flat sheet") and the synthetic scene holds nothing but the object, so any crop
+// margin that keeps the whole sheet crops the same cloud. Here each option changes the
+// recovery frame where it can: point_weight on the rope, crop_margin when it is smaller than
+// the remaining offset, max_points everywhere. One frame each (quick).
+TEST_CASE("Tracker: recovery options reach the start-offset passes", "[tracking][tracker]") {
+  struct Case {
+    const char* object;
+    const char* what;
+    std::function<void(RecoveryOptions*)> change;
+  };
+  const std::vector<Case> cases = {
+      {"rope", "icp.point_weight 1 -> 3", [](RecoveryOptions* r) { r->icp.point_weight = 3.0; }},
+      {"sheet", "icp.point_weight 1 -> 3 (inert on the flat sheet)", [](RecoveryOptions* r) { r->icp.point_weight = 3.0; }},
+      {"sheet", "crop_margin 5 -> 1.2 cm", [](RecoveryOptions* r) { r->crop_margin = 0.012; }},
+      {"sheet", "icp.max_points 0 -> 300", [](RecoveryOptions* r) { r->icp.max_points = 300; }},
+      {"volume", "max_passes 4 -> 1", [](RecoveryOptions* r) { r->max_passes = 1; }},
+  };
+  for (const Case& c : cases) {
+    DYNAMIC_SECTION(c.object << ": " << c.what) {
+      const ObjectFixture f = std::string(c.object) == "rope" ? sb::testing::Rope()
+                              : std::string(c.object) == "sheet" ? sb::testing::Sheet() : sb::testing::Volume();
+      auto run = [&](bool changed) {
+        sb::testing::ScriptOptions o;
+        o.tracker.fit = LatticeFitOptions::CameraTuned();
+        if (changed) c.change(&o.tracker.recovery);
+        o.ramp_frames = 0;
+        o.hold_frames = 0;  // frame 0 only
+        o.noise.sigma_at_06 = 0.0027;
+        o.start_error.linear() = Eigen::AngleAxisd(10.0 * M_PI / 180, Vec3(0.3, -0.4, 1).normalized()).toRotationMatrix();
+        o.start_error.translation() = Vec3(0.03, 0.0, 0.0);
+        return sb::testing::RunScript(f, o);
+      };
+      const auto a = run(false), b = run(true);
+      REQUIRE(a.recovery_passes[0] > 0);
+      REQUIRE(b.recovery_passes[0] > 0);
+      const double d = std::abs(a.rms[0] - b.rms[0]) + std::abs(a.recovery_motion[0] - b.recovery_motion[0]);
+      std::printf("[figures] recovery option %-6s %-48s frame-0 RMS %.2f -> %.2f mm, motion %.2f -> %.2f mm\n", c.object, c.what,
+                  1e3 * a.rms[0], 1e3 * b.rms[0], 1e3 * a.recovery_motion[0], 1e3 * b.recovery_motion[0]);
+      if (std::string(c.what).find("inert") != std::string::npos) CHECK(d < 1e-7);
+      else CHECK(d > 1e-5);
+    }
+  }
 }
 
 TEST_CASE("Tracker: known gripper nodes are held at the gripper-given positions", "[tracking][tracker]") {

@@ -208,6 +208,43 @@ TEST_CASE("Rigid ICP recovers a known motion with both metrics", "[tracking][icp
   CHECK(bad.X.matrix().allFinite());
 }
 
+// Why RecoveryOptions::icp.point_weight 0.3 / 1 / 3 gave the same start-offset figures on the
+// sheet (session 5): on a flat source (coplanar points, one normal) the point-to-plane step
+// decouples exactly — the normal DOFs (v_n, tilt) move points only along n, the tangential
+// ones (in-plane v, spin) only within the plane — so the point-to-point weight scales the two
+// blocks separately and the step, hence the whole ICP, does not depend on it (> 0). Negative
+// control: on the volume (normals in 3 directions) the weight does change the result.
+TEST_CASE("Rigid ICP: the point-to-point weight is inert on a flat sheet, not on a volume", "[tracking][icp]") {
+  Isometry3 X = Isometry3::Identity();
+  X.linear() = Eigen::AngleAxisd(4.0 * M_PI / 180, Vec3(0.2, -0.3, 1).normalized()).toRotationMatrix();
+  X.translation() = Vec3(0.006, -0.004, 0.003);
+  for (const ObjectFixture& f : {sb::testing::Sheet(), sb::testing::Volume()}) {
+    // Target: a denser sample of the same surface, moved (no point coincides with a source point).
+    const Points dst = X * sb::testing::DenseSurface(f.name);
+    PointKdTree tree;
+    tree.Build(dst);
+    auto run = [&](double mu) {
+      IcpOptions o;
+      o.max_iterations = 4;  // not converged: the step itself is compared
+      o.point_weight = mu;
+      o.max_points = 0;
+      return AlignRigid(f.p_u, &f.n_u, f.p_u.cols(), dst, tree, o);
+    };
+    const IcpResult a = run(1.0), b = run(3.0), z = run(0.0);
+    const double d_ab = (a.X.matrix() - b.X.matrix()).cwiseAbs().maxCoeff();
+    const double d_az = (a.X.matrix() - z.X.matrix()).cwiseAbs().maxCoeff();
+    std::printf("[figures] ICP point_weight 1 vs 3 on the %s: max |dX| %.2e (1 vs 0: %.2e)\n", f.name.c_str(), d_ab, d_az);
+    REQUIRE(a.ok);
+    REQUIRE(b.ok);
+    if (f.name == "sheet") {
+      CHECK(d_ab < 1e-9);
+      CHECK(d_az > 1e-5);  // but 0 differs: no tangential term at all
+    } else {
+      CHECK(d_ab > 1e-5);
+    }
+  }
+}
+
 TEST_CASE("Two-way correspondences follow the paper's averaging", "[tracking][correspondences]") {
   // Object points on a line at x = 0, 1, 2 (cm); cloud points chosen by hand.
   Points p(3, 3);

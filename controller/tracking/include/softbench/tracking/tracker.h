@@ -65,6 +65,7 @@ struct RecoveryOptions {
     o.max_iterations = 60;
     o.point_weight = 1.0;
     o.max_distance = 0.04;
+    o.max_points = 0;  // all visible points: the strided subsample drops the sheet's edge (README)
     return o;
   }();
   void Validate(const std::string& prefix = "recovery") const;
@@ -231,6 +232,7 @@ class Tracker {
   int start_frames_ = 0;     // frames tracked in the start phase
   // Scratch.
   Points d_f_, n_c_, p_vis_, n_vis_, p_work_, targets_, s_work_, known_pos_;
+  Points s_before_, s_pass_;  // recovery: s_work_ before the frame's passes / before this pass
   lattice::Rotations R_work_;
   std::vector<int> visible_, matched_, known_nodes_;
   PointKdTree cloud_tree_;
