@@ -38,7 +38,9 @@ namespace sb::tracking {
 /// sheet: 4–8 % at 4 mm, a bending free rope leaves its box every frame) all overlap. So the
 /// recovery is a start phase: armed by the constructor and Reset, on frames that run the
 /// step-3 ICP it runs up to `max_passes` re-crops with `crop_margin` + rigid ICP `icp`
-/// (strong point-to-point term, many iterations), then crops with `fit_margin` for the
+/// (strong point-to-point term, many iterations, all visible points: the normal path's
+/// strided subsample drops the sheet's +x edge column and left it 6.4 mm off in-plane,
+/// README session 6), then crops with `fit_margin` for the
 /// deformation and skips it (`rigid_only`) while the passes moved a node by more than
 /// `settle_motion`. The phase ends on the first frame whose passes move no node by more than
 /// `settle_motion` (an aligned start: frame 0), after `max_frames` frames, or on a frame the
@@ -65,7 +67,7 @@ struct RecoveryOptions {
     o.max_iterations = 60;
     o.point_weight = 1.0;
     o.max_distance = 0.04;
-    o.max_points = 0;  // all visible points: the strided subsample drops the sheet's edge (README)
+    o.max_points = 0;  // all visible points (see above): ~2.5-5x the ICP cost, only in the phase
     return o;
   }();
   void Validate(const std::string& prefix = "recovery") const;
