@@ -135,10 +135,10 @@ SB_GRID_AVX2 void ScanAvx2(const PointGrid::Soa& g, const int* ab, int nr, const
 
 struct Kernels {
   const char* name;
-  PointGrid::ScanFn plain, scatter;
+  PointGrid::ScanFn scatter;  // (kScatter = false: the same minimum without the scatter; unused, see ScanBlock)
 };
-const Kernels kSse2{"sse2", ScanSse2<false>, ScanSse2<true>};
-const Kernels kAvx2{"avx2", ScanAvx2<false>, ScanAvx2<true>};
+const Kernels kSse2{"sse2", ScanSse2<true>};
+const Kernels kAvx2{"avx2", ScanAvx2<true>};
 
 const Kernels* KernelsFor(GridKernel k) {
   static const bool avx2 = __builtin_cpu_supports("avx2");
@@ -160,7 +160,6 @@ void PointGrid::SetKernel(GridKernel k) {
   const Kernels* ks = KernelsFor(k);
   if (ks == nullptr) InvalidArgument("point_grid.kernel", "avx2", "this CPU lacks AVX2 (use best or sse2)");
   kernel_name_ = ks->name;
-  scan_ = ks->plain;
   scan_scatter_ = ks->scatter;
 }
 
@@ -173,6 +172,7 @@ void PointGrid::Build(const Points& P, int count, double cell, double cells_per_
   index_.resize(n);
   // + kPad: the block scan reads whole chunks of 4 past a run's end (masked off).
   for (auto* v : {&xs_, &ys_, &zs_, &ids_}) v->resize(static_cast<size_t>(n) + kPad, 0.0);
+  xyz_.resize(3 * static_cast<size_t>(n));
   if (n == 0) {
     n_[0] = n_[1] = n_[2] = 0;
     start_.assign(1, 0);
@@ -210,6 +210,7 @@ void PointGrid::Build(const Points& P, int count, double cell, double cells_per_
     index_[s] = j;
     ids_[s] = j;
     xs_[s] = P(0, j), ys_[s] = P(1, j), zs_[s] = P(2, j);
+    xyz_[3 * s] = P(0, j), xyz_[3 * s + 1] = P(1, j), xyz_[3 * s + 2] = P(2, j);
   }
 }
 
@@ -227,10 +228,10 @@ inline bool PointGrid::Done(const int* c, const double* qa, int k, double best) 
   return bound > 0 && best <= bound * bound;
 }
 
-// The 3×3×3 cells around c (one contiguous x-run per y, z): with cells about as big as the
-// point spacing this is the whole search for almost every query. scatter (NearestMutual):
-// also offer the query (column j) to every point read, as that point's nearest so far.
-void PointGrid::ScanBlock(const int* c, const double* qa, double* best, int* bi, bool scatter, int j) const {
+// NearestMutual's 3×3×3 cells around c (one contiguous x-run per y, z; with cells about as
+// big as the point spacing this is the whole search for almost every query), vectorised: the
+// query's own nearest, and the query (column j) offered to every point read as its nearest.
+void PointGrid::ScanBlock(const int* c, const double* qa, double* best, int* bi, int j) const {
   const int nx = n_[0], ny = n_[1], nz = n_[2];
   const int x0 = std::max(0, c[0] - 1), x1 = std::min(nx - 1, c[0] + 1);
   const int y0 = std::max(0, c[1] - 1), y1 = std::min(ny - 1, c[1] + 1);
@@ -244,7 +245,7 @@ void PointGrid::ScanBlock(const int* c, const double* qa, double* best, int* bi,
   // The lanes carry the column index as a double (exact below 2^53); none yet: +inf.
   double bid = *bi < 0 ? kInf : *bi;
   const Soa g{xs_.data(), ys_.data(), zs_.data(), ids_.data(), sb_.data(), sj_.data()};
-  (scatter ? scan_scatter_ : scan_)(g, ab, nr, qa, best, &bid, j);
+  scan_scatter_(g, ab, nr, qa, best, &bid, j);
   if (bid < kInf) *bi = static_cast<int>(bid);
 }
 
@@ -254,7 +255,24 @@ int PointGrid::Nearest(const Vec3& q, double* dist2, double max_dist) const {
   const int c[3] = {CellCoord(qa[0], 0), CellCoord(qa[1], 1), CellCoord(qa[2], 2)};
   double best = max_dist > 0 ? max_dist * max_dist : std::numeric_limits<double>::infinity();
   int bi = -1;
-  ScanBlock(c, qa, &best, &bi, false, 0);
+  // The 3×3×3 cells, scalar and inline, on the interleaved copy (one stream): for one query
+  // the vector kernels measured slower (micro: nn_grid 1.0–1.27×, icp 1.1×), the structure of
+  // arrays and an out-of-line scan ~1.08×: at 8 cells per point a run holds 0–3 points.
+  const int nx = n_[0], ny = n_[1], nz = n_[2];
+  const double qx = qa[0], qy = qa[1], qz = qa[2];
+  const int x0 = std::max(0, c[0] - 1), x1 = std::min(nx - 1, c[0] + 1);
+  const int y0 = std::max(0, c[1] - 1), y1 = std::min(ny - 1, c[1] + 1);
+  const int z0 = std::max(0, c[2] - 1), z1 = std::min(nz - 1, c[2] + 1);
+  for (int z = z0; z <= z1; ++z)
+    for (int y = y0; y <= y1; ++y) {
+      const int row = nx * (y + ny * z);
+      for (int s = start_[row + x0], s1 = start_[row + x1 + 1]; s < s1; ++s) {
+        const double dx = xyz_[3 * s] - qx, dy = xyz_[3 * s + 1] - qy, dz = xyz_[3 * s + 2] - qz;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 < best || (d2 == best && (bi < 0 || index_[s] < bi))) best = d2, bi = index_[s];
+      }
+    }
+  if (Done(c, qa, 1, best)) return Finish(bi, best, dist2);
   return Beyond(c, qa, best, bi, dist2);
 }
 
@@ -263,7 +281,7 @@ int PointGrid::Beyond(const int* c, const double* qa, double best, int bi, doubl
   const double qx = qa[0], qy = qa[1], qz = qa[2];
   auto scan = [&](int s0, int s1) {
     for (int s = s0; s < s1; ++s) {
-      const double dx = xs_[s] - qx, dy = ys_[s] - qy, dz = zs_[s] - qz;
+      const double dx = xyz_[3 * s] - qx, dy = xyz_[3 * s + 1] - qy, dz = xyz_[3 * s + 2] - qz;
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (d2 < best || (d2 == best && (bi < 0 || index_[s] < bi))) best = d2, bi = index_[s];
     }
@@ -333,7 +351,7 @@ int PointGrid::NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, P
     const int c[3] = {CellCoord(qa[0], 0), CellCoord(qa[1], 1), CellCoord(qa[2], 2)};
     double best = std::numeric_limits<double>::infinity();
     int bi = -1;
-    ScanBlock(c, qa, &best, &bi, true, j);
+    ScanBlock(c, qa, &best, &bi, j);
     q_nn[j] = Beyond(c, qa, best, bi, nullptr);
   }
   // Pass 2, per point p: the queries that read p are exactly those whose (clamped) cell lies

@@ -297,7 +297,7 @@ int MutualMismatches(const PointGrid& g, const Points& P, int n, const Points& Q
 
 }  // namespace
 
-TEST_CASE("Point grid: both scan kernels equal brute force bit for bit, ties and far queries included", "[tracking][kdtree][grid]") {
+TEST_CASE("Point grid: Nearest equals brute force bit for bit, ties, far queries and 1 point included", "[tracking][kdtree][grid]") {
   const Points P = TiePoints(), Q = TieQueries(P);
   for (GridKernel kernel : Kernels())
     for (double cell : {0.0, kH, 0.05})
@@ -321,21 +321,20 @@ TEST_CASE("Point grid: both scan kernels equal brute force bit for bit, ties and
             if (max_dist > 0) CHECK(none > 90);  // the far queries find nothing within 3 mm
           }
         }
-  // The kernels' answers agree with each other on a random volume too (d² bits compared).
+  // NearestMutual's kernels agree with each other (and with brute force) on a random volume.
   const Points V = Random(3000, 41, Vec3(0.1, 0.08, 0.05)), W = Random(2000, 42, Vec3(0.12, 0.1, 0.07));
-  std::vector<std::pair<int, double>> ref;
+  std::vector<int> ref_q, ref_p;
   for (GridKernel kernel : Kernels()) {
-    PointGrid g;
+    PointGrid g, scratch;
     g.SetKernel(kernel);
-    g.Build(V);
-    std::vector<std::pair<int, double>> got;
-    for (int q = 0; q < W.cols(); ++q) {
-      double d2 = -1;
-      const int i = g.Nearest(W.col(q), &d2);
-      got.push_back({i, d2});
-    }
-    if (ref.empty()) ref = got;
-    CHECK(got == ref);
+    g.Build(V, -1, 0.0, 1.0);
+    std::vector<int> q_nn(W.cols()), p_nn(V.cols());
+    g.NearestMutual(W, -1, q_nn.data(), p_nn.data(), &scratch);
+    if (ref_q.empty()) ref_q = q_nn, ref_p = p_nn;
+    CHECK(q_nn == ref_q);
+    CHECK(p_nn == ref_p);
+    int fallback = 0;
+    CHECK(MutualMismatches(g, V, 3000, W, 2000, &fallback) == 0);
   }
   if (!GridAvx2Available()) {
     PointGrid g;

@@ -18,8 +18,9 @@
 
 namespace sb::tracking {
 
-/// Which kernel scans the first 3×3×3 cells of a query: the same answers bit for bit (tests
-/// and measurements choose). kBest: AVX2 when the CPU has it (checked at run time), else SSE2.
+/// Which vector kernel scans a query's 3×3×3 cells in NearestMutual (Nearest is scalar: its
+/// runs are too short): the same answers bit for bit (tests and measurements choose).
+/// kBest: AVX2 (no FMA) when the CPU has it (checked at run time), else SSE2.
 enum class GridKernel { kBest, kSse2, kAvx2 };
 /// Whether this CPU runs the AVX2 kernel.
 bool GridAvx2Available();
@@ -80,21 +81,22 @@ class PointGrid {
   }
   static int Finish(int bi, double best, double* dist2);
   bool Done(const int* c, const double* qa, int k, double best) const;
-  void ScanBlock(const int* c, const double* qa, double* best, int* bi, bool scatter, int j) const;
+  void ScanBlock(const int* c, const double* qa, double* best, int* bi, int j) const;
   int Beyond(const int* c, const double* qa, double best, int bi, double* dist2) const;
 
   Vec3 origin_ = Vec3::Zero();
   double h_ = 1.0, inv_h_ = 1.0;
   int n_[3] = {0, 0, 0};
   std::vector<int> start_;      // cell c holds sorted points [start_[c], start_[c + 1])
-  std::vector<double> xs_, ys_, zs_;  // sorted points (structure of arrays), + kPad entries
+  std::vector<double> xyz_;     // sorted points, 3 per point (Nearest's scalar scan)
+  std::vector<double> xs_, ys_, zs_;  // the same as structure of arrays, + kPad entries (kernels)
   std::vector<double> ids_;     // sorted -> column of P, as a double (for the vector kernels)
   std::vector<int> index_;      // sorted -> column of P
   std::vector<int> cell_of_;    // scratch: cell of each input point
   mutable std::vector<double> sb_;  // NearestMutual scratch, per sorted point: nearest query's d²
   mutable std::vector<double> sj_;  //   and its column (as a double)
   const char* kernel_name_ = "";
-  ScanFn scan_ = nullptr, scan_scatter_ = nullptr;
+  ScanFn scan_scatter_ = nullptr;
 };
 
 }  // namespace sb::tracking
