@@ -99,11 +99,11 @@ inline void NewtonStep(const T* F, const T* R, NewtonStepOut<T>* o) {
 // trustworthy (also NaN). Quadratic convergence: after a step of |θ| < 1e-5 rad the
 // remaining error is O(|θ|²) ~ 1e-10 rad, far below what the fit can see (an edge of a few
 // cm moves by < 1e-11 m); stopping there saves the confirming iteration on most nodes.
-inline int AcceptStep(double h00, double c22, double det, double a2, const double* Rn, double* R, int stride) {
+inline int AcceptStep(double h00, double c22, double det, double a2, const double* Rn, double* R) {
   if (!(h00 > 0 && c22 > 0 && det > 0)) return -1;
   if (!(a2 < 0.25)) return -1;
   if (a2 > 0)
-    for (int q = 0; q < 9; ++q) R[q] = Rn[stride * q];
+    for (int q = 0; q < 9; ++q) R[q] = Rn[q];
   return a2 < 1e-10 ? 1 : 0;
 }
 
@@ -111,16 +111,13 @@ bool RefineRotation(const Mat3& F, Mat3* R) {
   NewtonStepOut<double> o;
   for (int it = 0; it < 8; ++it) {
     NewtonStep(F.data(), R->data(), &o);
-    const int r = AcceptStep(o.h00, o.c22, o.det, o.a2, o.Rn, R->data(), 1);
+    const int r = AcceptStep(o.h00, o.c22, o.det, o.a2, o.Rn, R->data());
     if (r != 0) return r > 0;
   }
   return false;
 }
 
-// RefineRotation for two nodes at once, in the two lanes of an SSE2 vector (x86-64's
-// baseline): the refine is a long dependent chain (products, adjugate, two divisions,
-// Cayley), so a single node leaves the FP units mostly idle. ok[l] as RefineRotation's
-// result for lane l; a lane that has stopped is carried along but no longer written.
+// Two doubles in an SSE2 register (x86-64's baseline; GCC vector extension, no -march).
 typedef double V2 __attribute__((vector_size(16)));
 inline V2 Load2(const double* p) {  // unaligned (8-byte) load / store of two doubles
   V2 v;
@@ -128,6 +125,11 @@ inline V2 Load2(const double* p) {  // unaligned (8-byte) load / store of two do
   return v;
 }
 inline void Store2(double* p, V2 v) { __builtin_memcpy(p, &v, sizeof v); }
+
+// RefineRotation for two nodes at once, one per lane: the refine is a long dependent chain
+// (products, adjugate, two divisions, Cayley), so a single node leaves the FP units mostly
+// idle. ok[l] as RefineRotation's result for lane l; a lane that has stopped is carried
+// along but no longer written.
 
 void RefineRotationPair(const Mat3& Fa, const Mat3& Fb, Mat3* Ra, Mat3* Rb, bool ok[2]) {
   V2 F[9], R[9];
@@ -142,7 +144,7 @@ void RefineRotationPair(const Mat3& Fa, const Mat3& Fb, Mat3* Ra, Mat3* Rb, bool
       if (!active[l]) continue;
       double Rn[9];
       for (int q = 0; q < 9; ++q) Rn[q] = o.Rn[q][l];
-      const int r = AcceptStep(o.h00[l], o.c22[l], o.det[l], o.a2[l], Rn, out[l], 1);
+      const int r = AcceptStep(o.h00[l], o.c22[l], o.det[l], o.a2[l], Rn, out[l]);
       if (r != 0) active[l] = false, ok[l] = r > 0;
     }
     for (int q = 0; q < 9; ++q) R[q] = V2{out[0][q], out[1][q]};
