@@ -12,7 +12,8 @@
 ///    built on the first KNearest after a Build (only the rest-normal estimation uses it).
 /// The name is historical (the whole index was a k-d tree). Notes on k-d trees:
 /// ../shared/notes/render-pcl-solvers.md §2.2 (Debian's PCL KdTreeFLANN pays ~3 µs of
-/// OpenMP overhead per query; nanoflann does not). Not thread-safe (KNearest builds lazily).
+/// OpenMP overhead per query; nanoflann does not). Not thread-safe (the grids and KNearest
+/// build lazily, in const queries).
 #include <memory>
 
 #include "softbench/common/geometry.h"
