@@ -6,6 +6,20 @@
 #include "softbench/common/check.h"
 
 namespace sb::tracking {
+namespace {
+
+struct Voxel {
+  int64_t ix, iy, iz;
+};
+
+// Voxel coordinates of p in the box from lo (p inside the box: truncation is floor there).
+template <class P>
+Voxel VoxelOf(const P& p, const Vec3& lo, double inv) {
+  return {static_cast<int64_t>((p.x() - lo.x()) * inv), static_cast<int64_t>((p.y() - lo.y()) * inv),
+          static_cast<int64_t>((p.z() - lo.z()) * inv)};
+}
+
+}  // namespace
 
 void CloudFilterOptions::Validate(const std::string& prefix) const {
   if (!std::isfinite(margin) || margin < 0) InvalidArgument(prefix + ".margin", margin, "must be finite and >= 0 [m]");
@@ -98,9 +112,7 @@ int CloudFilter::VoxelizeHashed(const Points& P, const Vec3& lo, double inv, Poi
   int nv = 0;
   for (int a = 0; a < m; ++a) {
     const auto p = P.col(in_box_[a]);
-    const int64_t ix = static_cast<int64_t>((p.x() - lo.x()) * inv);
-    const int64_t iy = static_cast<int64_t>((p.y() - lo.y()) * inv);
-    const int64_t iz = static_cast<int64_t>((p.z() - lo.z()) * inv);
+    const auto [ix, iy, iz] = VoxelOf(p, lo, inv);
     const int64_t key = ix | (iy << 21) | (iz << 42);
     size_t h = hash(key) & (cap - 1);
     while (keys_[h] != -1 && keys_[h] != key) h = (h + 1) & (cap - 1);
@@ -149,9 +161,7 @@ int CloudFilter::VoxelizeDense(const Points& P, const Vec3& lo, double inv, int6
   int nv = 0;
   for (int a = 0; a < m; ++a) {
     const auto p = P.col(in_box_[a]);
-    const int64_t ix = static_cast<int64_t>((p.x() - lo.x()) * inv);
-    const int64_t iy = static_cast<int64_t>((p.y() - lo.y()) * inv);
-    const int64_t iz = static_cast<int64_t>((p.z() - lo.z()) * inv);
+    const auto [ix, iy, iz] = VoxelOf(p, lo, inv);
     int64_t& e = dense_[ix + nx * (iy + ny * iz)];
     if ((e & ~int64_t{0xffffffff}) != tag) {
       e = tag | nv;
