@@ -19,7 +19,12 @@ initial_path:
       grippers:
         - {translate: [-0.05, 0.05, -0.05], rotate: [-0.5, -0.3, 0.3]}
         - {translate: [0.04, -0.06, 0.06], rotate: [0.4, 0.5, -0.2]}
-servo: {action_mask: full, gain: 1.0}
+# Gain 0.5, not 1: at 1 the servo (30 Hz) and the rope's pendulum swing between the grippers
+# (~0.4 s) form a limit cycle; the true RMSE swung 22-36 mm over the last 1.5 s and the episode
+# "converged" on a trough (ci seed 1 after a round-off-level tracker change: stalled at 36.5 mm).
+# At 0.5 (3 seeds): swing 10.7-13 mm, converged at true 5.1-5.5 mm (paper suite) and 5.2-5.8 mm
+# (ci settings), 95-96 %; ~2.7 s slower.
+servo: {action_mask: full, gain: 0.5}
 # Linear objects: the paper doubles the D435 resolution (848x480, §VI). At 424x240 a 1 cm rope is
 # ~4 px wide at 0.6 m and the tracked rope error on the table reached 10-14 mm (T1.1 seed 2
 # stalled at 18.7 mm lattice RMSE); at 848x480 T1.1 seeds 1-3 and T1.2/T1.3 seed 1 converge (ci settings).

@@ -8,7 +8,8 @@ timeout: 300
 episodes:
   # Ropes: the lattice RMSE of the 15x3x3 lattice on a 1 cm rope has a floor set by tracking
   # (tracking RMSE mean 2.6-3.9 mm at these settings since the rope weights Γ 1, λ 2).
-  # T1.2/T1.3 at 6 mm, seeds 1-3: converged, true 3.8-5.3 mm (96-97 %). T1.1 keeps 8 mm: at 6 mm
+  # T1.2/T1.3 at 6 mm, seeds 1-3: converged, true T1.2 3.9-4.5 mm, T1.3 (gain 0.5, session 6)
+  # 5.2-5.8 mm (96-97 %). T1.1 keeps 8 mm: at 6 mm
   # its 12 s episode ends at 6.4-8.0 mm lattice (stalled, true 7.7-8.3 mm); at 8 mm: true 7.9-8.3 mm, 95 %.
   - {scenario: T1.1.yaml, set: ["stop.threshold=0.008"]}
   - {scenario: T1.2.yaml, set: ["stop.threshold=0.006"]}

@@ -16,7 +16,8 @@ gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9}
 timeout: 1800
 episodes:
   # Ropes at 6 mm (the 15x3x3 lattice on a 1 cm rope: tracking floor; rope weights Γ 1, λ 2),
-  # seeds 1-3: converged, true T1.1 5.3-6.6 mm (96-97 %), T1.2 3.9-4.2 mm, T1.3 4.9-5.7 mm (95-96 %);
+  # seeds 1-3: converged, true T1.1 5.3-6.6 mm (96-97 %), T1.2 3.9-4.2 mm, T1.3 5.1-5.5 mm (95-96 %,
+  # its scenario's gain 0.5 since session 6);
   # at 8 mm they stopped at 5.1-8.2 mm true.
   - {scenario: T1.1.yaml, set: ["stop.threshold=0.006"]}
   - {scenario: T1.2.yaml, set: ["stop.threshold=0.006"]}

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -113,6 +114,18 @@ SuiteSpec LoadSuite(const std::string& file) {
     } catch (const std::invalid_argument& x) {
       throw std::invalid_argument(fmt::format("{}: episodes[{}]: {}", file, i, x.what()));
     }
+  }
+  // Two episodes with one name would write the same result folders, the later one over the
+  // earlier (e.g. two variants of one scenario without `name:`).
+  std::map<std::string, size_t> names;
+  for (size_t i = 0; i < s.episodes.size(); ++i) {
+    const auto& e = s.episodes[i];
+    const std::string name = e.name.empty() ? fs::path(e.scenario).stem().string() : e.name;
+    const auto [it, fresh] = names.emplace(name, i);
+    if (!fresh)
+      throw std::invalid_argument(fmt::format("{}: episodes[{}].name = {}: also the name of episodes[{}] (both would "
+                                              "write its result folders); give one a distinct `name:`",
+                                              file, i, name, it->second));
   }
   try {
     for (const auto& o : s.set) ParseOverride(o);

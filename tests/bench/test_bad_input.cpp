@@ -311,7 +311,13 @@ TEST_CASE("bad suite input and missing files name the file and the key", "[bench
       {"name: s\ngates: {status: [done]}\nepisodes:\n  - {scenario: T2.1}\n", {"gates.status[0] = done"}},
       {"name: s\ngates: {min_reduction: 2}\nepisodes:\n  - {scenario: T2.1}\n", {"gates.min_reduction = 2"}},
       {"name: s\nset: [\"servo.gain\"]\nepisodes:\n  - {scenario: T2.1}\n", {"servo.gain", "key.path=value"}},
+      // Two episodes of one name would write the same folders (negative control below).
+      {"name: s\nepisodes:\n  - {scenario: T2.1}\n  - {scenario: T2.1, set: [\"servo.gain=0.5\"]}\n",
+       {"episodes[1].name = T2.1", "also the name of episodes[0]"}},
+      {"name: s\nepisodes:\n  - {scenario: T2.1, name: a}\n  - {scenario: T2.2, name: a}\n", {"episodes[1].name = a"}},
   };
+  REQUIRE(SuiteMessage(d.Write("named.yaml", "name: s\nepisodes:\n  - {scenario: T2.1}\n  - {scenario: T2.1, name: b}\n")) ==
+          "<no exception>");
   int n = 1;
   for (size_t i = 0; i < rows.size(); ++i) {
     const std::string file = d.Write(fmt::format("bad{}.yaml", i), rows[i].first);
