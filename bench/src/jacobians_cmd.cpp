@@ -23,6 +23,7 @@
 
 #if SOFTBENCH_HAVE_EPISODES
 #include "sim_jacobian.h"
+#include "yaml_archive.h"
 #include <Eigen/Eigenvalues>
 
 #include "softbench/lattice/arap.h"
@@ -397,18 +398,10 @@ nlohmann::json RunOne(const RunSpec& r, const JacobiansCommandOptions& o, const 
   return j;
 }
 
-std::string FlowText(const YAML::Node& n) {
-  if (n.IsScalar()) return n.Scalar();
-  if (n.IsNull()) return "~";
-  YAML::Emitter e;
-  e << YAML::Flow << n;
-  return e.c_str();
-}
-
 // A map key as a string; a non-scalar key (YAML `? [a, b]: ...`) is an error naming where
 // (yaml-cpp's own bad-conversion exception would not).
 std::string KeyName(const YAML::Node& key, const std::string& where) {
-  if (!key.IsScalar()) throw std::invalid_argument(where + ": key " + FlowText(key) + ": expected a plain key name");
+  if (!key.IsScalar()) throw std::invalid_argument(where + ": key " + yamlio::FlowText(key) + ": expected a plain key name");
   return key.Scalar();
 }
 
@@ -421,7 +414,7 @@ T ScalarAs(const YAML::Node& n, const std::string& where, const char* expected) 
     } catch (const YAML::Exception&) {
     }
   }
-  throw std::invalid_argument(where + " = " + FlowText(n) + ": " + expected);
+  throw std::invalid_argument(where + " = " + yamlio::FlowText(n) + ": " + expected);
 }
 
 std::vector<std::string> StringList(const YAML::Node& n, const std::string& where) {

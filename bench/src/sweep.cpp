@@ -65,17 +65,9 @@ const std::vector<std::string> kTopKeys = {"name", "description", "scenario", "s
   throw std::invalid_argument(fmt::format("{}: {} = {}: {}", file, path, value, expected));
 }
 
-std::string Flow(const YAML::Node& n) {
-  if (n.IsScalar()) return n.Scalar();
-  if (n.IsNull()) return "~";
-  YAML::Emitter e;
-  e << YAML::Flow << n;
-  return e.c_str();
-}
-
 // A map key as a string; a non-scalar key (YAML `? [a, b]: ...`) is an error at `where`.
 std::string KeyOf(const std::string& file, const std::string& where, const YAML::Node& key) {
-  if (!key.IsScalar()) Fail(file, where, Flow(key), "expected a plain key name");
+  if (!key.IsScalar()) Fail(file, where, yamlio::FlowText(key), "expected a plain key name");
   return key.Scalar();
 }
 
@@ -100,8 +92,8 @@ void RejectUnknownTop(const std::string& file, const YAML::Node& root) {
 std::optional<std::string> ValueText(const std::string& file, const std::string& path, const YAML::Node& n) {
   if (n.IsNull()) return std::nullopt;
   if (n.IsScalar()) return n.Scalar();
-  if (n.IsSequence()) return Flow(n);
-  Fail(file, path, Flow(n), "expected a value (number, string, flow list) or ~ for 'unset'");
+  if (n.IsSequence()) return yamlio::FlowText(n);
+  Fail(file, path, yamlio::FlowText(n), "expected a value (number, string, flow list) or ~ for 'unset'");
 }
 
 void CheckKey(const std::string& file, const std::string& where, const std::string& key,
@@ -113,7 +105,7 @@ void CheckKey(const std::string& file, const std::string& where, const std::stri
 }
 
 std::vector<std::optional<std::string>> ReadList(const std::string& file, const std::string& path, const YAML::Node& n) {
-  if (!n.IsSequence()) Fail(file, path, Flow(n), "expected a list of values");
+  if (!n.IsSequence()) Fail(file, path, yamlio::FlowText(n), "expected a list of values");
   if (n.size() == 0) Fail(file, path, "[]", "needs at least one value");
   std::vector<std::optional<std::string>> out;
   for (size_t i = 0; i < n.size(); ++i) out.push_back(ValueText(file, fmt::format("{}[{}]", path, i), n[i]));
@@ -194,7 +186,7 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
   } catch (const YAML::ParserException& e) {
     throw std::invalid_argument(fmt::format("{}:{}:{}: malformed YAML: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
-  if (!root.IsMap()) Fail(file, "<root>", Flow(root), "expected a mapping of keys (name, scenario, parameters, ...)");
+  if (!root.IsMap()) Fail(file, "<root>", yamlio::FlowText(root), "expected a mapping of keys (name, scenario, parameters, ...)");
   RejectUnknownTop(file, root);
   YAML::Node fixed = YAML::Clone(root);
   fixed.remove("parameters");
@@ -216,7 +208,7 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
   s.gates = f.gates;
   if (SanitizeId(s.name) != s.name) Fail(file, "name", s.name, "use letters, digits and . _ + - only (it names a folder)");
   if (!f.scenario.empty() && !f.scenarios.empty())
-    Fail(file, "scenarios", Flow(root["scenarios"]), "give either `scenario` or `scenarios`, not both");
+    Fail(file, "scenarios", yamlio::FlowText(root["scenarios"]), "give either `scenario` or `scenarios`, not both");
   std::vector<std::string> names = f.scenarios;
   if (!f.scenario.empty()) names.push_back(f.scenario);
   if (names.empty()) Fail(file, "scenario", "(missing)", "name the scenario to sweep (`scenario: T2.1`)");
@@ -245,7 +237,7 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
   std::vector<std::string> axis_names;  // message prefix per axis ("parameters." / "zip[0].")
   const YAML::Node params = root["parameters"];
   if (params && !params.IsNull()) {
-    if (!params.IsMap()) Fail(file, "parameters", Flow(params), "expected a map from scenario key path to a list of values");
+    if (!params.IsMap()) Fail(file, "parameters", yamlio::FlowText(params), "expected a map from scenario key path to a list of values");
     for (auto it = params.begin(); it != params.end(); ++it) {
       const std::string key = KeyOf(file, "parameters", it->first);
       CheckKey(file, "parameters", key, seen);
@@ -258,10 +250,10 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
   }
   const YAML::Node zip = root["zip"];
   if (zip && !zip.IsNull()) {
-    if (!zip.IsSequence()) Fail(file, "zip", Flow(zip), "expected a list of groups {key: [values], key2: [values]}");
+    if (!zip.IsSequence()) Fail(file, "zip", yamlio::FlowText(zip), "expected a list of groups {key: [values], key2: [values]}");
     for (size_t g = 0; g < zip.size(); ++g) {
       const std::string where = fmt::format("zip[{}]", g);
-      if (!zip[g].IsMap() || zip[g].size() == 0) Fail(file, where, Flow(zip[g]), "expected a map {key: [values], ...}");
+      if (!zip[g].IsMap() || zip[g].size() == 0) Fail(file, where, yamlio::FlowText(zip[g]), "expected a map {key: [values], ...}");
       SweepAxis a;
       std::vector<std::vector<std::optional<std::string>>> cols;
       for (auto it = zip[g].begin(); it != zip[g].end(); ++it) {
@@ -270,7 +262,7 @@ SweepSpec ParseSweep(const std::string& text, const std::string& file, const std
         a.keys.push_back(key);
         cols.push_back(ReadList(file, where + "." + key, it->second));
         if (cols.back().size() != cols.front().size())
-          Fail(file, where + "." + key, Flow(it->second),
+          Fail(file, where + "." + key, yamlio::FlowText(it->second),
                fmt::format("has {} values but {} has {}: zipped lists must have the same length", cols.back().size(),
                            a.keys.front(), cols.front().size()));
       }

@@ -19,6 +19,16 @@
 
 namespace sb::bench::yamlio {
 
+/// A node as one line of YAML for error messages: a scalar as is, null as `null_text`, a
+/// map/list in flow style ({a: 1}, [a, b]).
+inline std::string FlowText(const YAML::Node& n, const char* null_text = "~") {
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsNull()) return null_text;
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
 /// A check returns "" when the value is fine, else what was expected ("must be > 0").
 template <class T>
 using Check = std::function<std::string(const T&)>;
@@ -155,13 +165,7 @@ class Reader {
 
  private:
   std::string Join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  static std::string Text(const YAML::Node& n) {
-    if (n.IsScalar()) return n.Scalar();
-    if (n.IsNull()) return "null";
-    YAML::Emitter e;
-    e << YAML::Flow << n;
-    return e.c_str();
-  }
+  static std::string Text(const YAML::Node& n) { return FlowText(n, "null"); }
   template <class T>
   static std::string Stringify(const T& v) {
     std::ostringstream os;

@@ -49,11 +49,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // padding entries); lanes at or past b are masked off (the scatter stores them back
 // unchanged). The first chunk is unconditional, so a run of 0–4 points (the common case)
 // costs no data-dependent branch.
-// kScatter (NearestMutual): every point read also keeps the query as its nearest so far
+// The scatter (NearestMutual): every point read also keeps the query as its nearest so far
 // (sb: d², sj: query column as a double): queries come in increasing j, so a strict < keeps
 // the lowest j on a tie.
 
-template <bool kScatter>
 void ScanSse2(const PointGrid::Soa& g, const int* ab, int nr, const double* q, double* best, double* bid, double j) {
   const __m128d vqx = _mm_set1_pd(q[0]), vqy = _mm_set1_pd(q[1]), vqz = _mm_set1_pd(q[2]), vj = _mm_set1_pd(j);
   const __m128d off0 = _mm_set_pd(1.0, 0.0), off1 = _mm_set_pd(3.0, 2.0);
@@ -77,12 +76,10 @@ void ScanSse2(const PointGrid::Soa& g, const int* ab, int nr, const double* q, d
         const __m128d m = _mm_and_pd(win, valid);
         bv[h] = sel(m, d2, bv[h]);
         iv[h] = sel(m, id, iv[h]);
-        if constexpr (kScatter) {
-          const __m128d sbv = _mm_loadu_pd(g.sb + t);
-          const __m128d ms = _mm_and_pd(_mm_cmplt_pd(d2, sbv), valid);
-          _mm_storeu_pd(g.sb + t, sel(ms, d2, sbv));
-          _mm_storeu_pd(g.sj + t, sel(ms, vj, _mm_loadu_pd(g.sj + t)));
-        }
+        const __m128d sbv = _mm_loadu_pd(g.sb + t);
+        const __m128d ms = _mm_and_pd(_mm_cmplt_pd(d2, sbv), valid);
+        _mm_storeu_pd(g.sb + t, sel(ms, d2, sbv));
+        _mm_storeu_pd(g.sj + t, sel(ms, vj, _mm_loadu_pd(g.sj + t)));
       }
       s += 4;
     } while (s < b);
@@ -95,7 +92,6 @@ void ScanSse2(const PointGrid::Soa& g, const int* ab, int nr, const double* q, d
 
 #define SB_GRID_AVX2 __attribute__((target("avx2")))
 
-template <bool kScatter>
 SB_GRID_AVX2 void ScanAvx2(const PointGrid::Soa& g, const int* ab, int nr, const double* q, double* best, double* bid,
                            double j) {
   const __m256d vqx = _mm256_set1_pd(q[0]), vqy = _mm256_set1_pd(q[1]), vqz = _mm256_set1_pd(q[2]);
@@ -118,12 +114,10 @@ SB_GRID_AVX2 void ScanAvx2(const PointGrid::Soa& g, const int* ab, int nr, const
       const __m256d m = _mm256_and_pd(win, valid);
       bv[k] = _mm256_blendv_pd(bv[k], d2, m);
       iv[k] = _mm256_blendv_pd(iv[k], id, m);
-      if constexpr (kScatter) {
-        const __m256d sbv = _mm256_loadu_pd(g.sb + s);
-        const __m256d ms = _mm256_and_pd(_mm256_cmp_pd(d2, sbv, _CMP_LT_OQ), valid);
-        _mm256_storeu_pd(g.sb + s, _mm256_blendv_pd(sbv, d2, ms));
-        _mm256_storeu_pd(g.sj + s, _mm256_blendv_pd(_mm256_loadu_pd(g.sj + s), vj, ms));
-      }
+      const __m256d sbv = _mm256_loadu_pd(g.sb + s);
+      const __m256d ms = _mm256_and_pd(_mm256_cmp_pd(d2, sbv, _CMP_LT_OQ), valid);
+      _mm256_storeu_pd(g.sb + s, _mm256_blendv_pd(sbv, d2, ms));
+      _mm256_storeu_pd(g.sj + s, _mm256_blendv_pd(_mm256_loadu_pd(g.sj + s), vj, ms));
       s += 4;
     } while (s < b);
   }
@@ -135,10 +129,10 @@ SB_GRID_AVX2 void ScanAvx2(const PointGrid::Soa& g, const int* ab, int nr, const
 
 struct Kernels {
   const char* name;
-  PointGrid::ScanFn scatter;  // (kScatter = false: the same minimum without the scatter; unused, see ScanBlock)
+  PointGrid::ScanFn scatter;  // the block scan with the scatter (only NearestMutual uses the kernels)
 };
-const Kernels kSse2{"sse2", ScanSse2<true>};
-const Kernels kAvx2{"avx2", ScanAvx2<true>};
+const Kernels kSse2{"sse2", ScanSse2};
+const Kernels kAvx2{"avx2", ScanAvx2};
 
 const Kernels* KernelsFor(GridKernel k) {
   static const bool avx2 = __builtin_cpu_supports("avx2");
