@@ -8,7 +8,7 @@ endif()
 set(SB_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 set(SB_BENCH ${PROJECT_SOURCE_DIR}/bench/src)
 add_library(softbench_bench_parsers STATIC
-  ${SB_BENCH}/scenario.cpp ${SB_BENCH}/suite.cpp ${SB_BENCH}/catalogue.cpp ${SB_BENCH}/results_io.cpp
+  ${SB_BENCH}/scenario.cpp ${SB_BENCH}/suite.cpp ${SB_BENCH}/catalogue.cpp ${SB_BENCH}/controller_catalogue.cpp ${SB_BENCH}/results_io.cpp
   ${SB_BENCH}/provenance.cpp ${SB_BENCH}/episode_common.cpp ${SB_BENCH}/episode_stub.cpp)
 # Optional parts (present once the suite/sweep runners split them out).
 option(SOFTBENCH_FUZZ_SWEEP "Also build fuzz_sweep (bench/src/sweep.cpp)" ON)

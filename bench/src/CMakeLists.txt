@@ -4,6 +4,7 @@ set(SOFTBENCH_BENCH_SOURCES
   results_io.cpp
   provenance.cpp
   catalogue.cpp
+  controller_catalogue.cpp
   episode_common.cpp
   suite.cpp
   process_pool.cpp
@@ -14,7 +15,7 @@ set(SOFTBENCH_BENCH_SOURCES
 )
 # Parts that need the engine / controller modules are added as those targets appear, so this
 # file stays valid while the other modules are being written.
-set(SOFTBENCH_BENCH_LIBS softbench::common softbench::yaml softbench::json softbench::fmt Threads::Threads)
+set(SOFTBENCH_BENCH_LIBS softbench::common softbench::controller_api softbench::yaml softbench::json softbench::fmt Threads::Threads)
 if(TARGET softbench::sim)
   list(APPEND SOFTBENCH_BENCH_SOURCES demo_sag.cpp)
   list(APPEND SOFTBENCH_BENCH_LIBS softbench::sim)
@@ -25,9 +26,10 @@ set(SOFTBENCH_HAVE_EPISODES OFF)
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/episode.cpp)
   set(SOFTBENCH_HAVE_EPISODES ON)
-  list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp figures.cpp)
+  list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp episode_runner.cpp episode_scene.cpp steps_table.cpp
+       controller_factories.cpp figures.cpp)
   list(APPEND SOFTBENCH_BENCH_SOURCES sim_jacobian.cpp)
-  list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo)
+  list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo softbench::arap)
 else()
   list(APPEND SOFTBENCH_BENCH_SOURCES episode_stub.cpp)
 endif()

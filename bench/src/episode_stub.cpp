@@ -3,11 +3,14 @@
 #include "softbench/bench/episode.h"
 #include "softbench/bench/results_io.h"
 
+#include <stdexcept>
+
 namespace sb::bench {
 
 bool EpisodesAvailable() { return false; }
 
-nlohmann::json RunEpisode(const Scenario& s, const std::string& dir, const EpisodeOptions&) {
+nlohmann::json RunEpisode(const Scenario& s, const std::string& dir, const EpisodeOptions&,
+                          std::unique_ptr<ctrl::Controller>) {
   WriteEpisodeHeader(s, dir);
   nlohmann::json summary = EmptySummary(s);
   summary["message"] = "episode runner not built: needs softbench::sim, render, tracking and servo";
@@ -15,4 +18,19 @@ nlohmann::json RunEpisode(const Scenario& s, const std::string& dir, const Episo
   return summary;
 }
 
+nlohmann::json RunEpisode(const Scenario& s, const std::string& dir, const EpisodeOptions& o) {
+  return RunEpisode(s, dir, o, nullptr);
+}
+
+}  // namespace sb::bench
+
+// The parsers-only build registers the controllers' names and options but cannot build them.
+#include "controller_factories.h"
+namespace sb::bench {
+std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario&) {
+  throw std::invalid_argument("episode runner not built");
+}
+std::unique_ptr<ctrl::Controller> MakePythonController(const Scenario&) {
+  throw std::invalid_argument("episode runner not built");
+}
 }  // namespace sb::bench

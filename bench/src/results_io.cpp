@@ -70,17 +70,16 @@ nlohmann::json ReadJsonFile(const std::string& path) {
   }
 }
 
-void CsvTable::Add(double v) { rows_.back().push_back(std::isfinite(v) ? fmt::format("{}", v) : std::string()); }
-void CsvTable::Add(long long v) { rows_.back().push_back(std::to_string(v)); }
-void CsvTable::Add(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) {
-    rows_.back().push_back(s);
-    return;
-  }
+std::string CsvTable::Cell(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
+std::string CsvTable::Cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string q = "\"";
   for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  rows_.back().push_back(q + "\"");
+  return q + "\"";
 }
+void CsvTable::Add(double v) { rows_.back().push_back(Cell(v)); }
+void CsvTable::Add(long long v) { rows_.back().push_back(std::to_string(v)); }
+void CsvTable::Add(const std::string& s) { rows_.back().push_back(Cell(s)); }
 
 std::string CsvTable::Text() const {
   std::ostringstream os;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "softbench/bench/controllers.h"
 #include "yaml_archive.h"
 
 namespace sb::bench {
@@ -178,6 +179,7 @@ void Describe(Ar& ar, StopSpec& s) {
   ar.Field("diverge_factor", s.diverge_factor, yamlio::Check<double>([](const double& v) {
              return (v > 1 && v <= 1e6) ? "" : "must be in (1, 1e6]";
            }));
+  ar.Field("hold", s.hold, InRange(0.0, 600.0));
 }
 
 template <class Ar>
@@ -190,6 +192,15 @@ void Describe(Ar& ar, PlannerSpec& p) {
 template <class Ar>
 void Describe(Ar& ar, TrackingSpec& t) {
   ar.Field("weights", t.weights, OneOf({"auto", "paper", "camera", "linear"}));
+  ar.Field("linear_correspondence_rounds", t.linear_correspondence_rounds, IntInRange(1, 20));
+}
+
+template <class Ar>
+void Describe(Ar& ar, ControllerSpec& c) {
+  ar.Field("name", c.name, OneOf(ControllerNames()));
+  ar.Field("script", c.script);
+  ar.Field("class", c.class_name);
+  ar.Field("options", c.options);  // keys and values: Validate (they depend on the name)
 }
 
 template <class Ar>
@@ -209,6 +220,7 @@ void Describe(Ar& ar, Scenario& s) {
   ar.Field("stop", s.stop);
   ar.Field("planner", s.planner);
   ar.Field("tracking", s.tracking);
+  ar.Field("controller", s.controller);
 }
 
 namespace {
@@ -418,9 +430,49 @@ void Scenario::Validate(const std::string& file) const {
     if (planner.targets[i] > initial_len + 1e-9)
       Bad(file, fmt::format("planner.targets[{}]", i), planner.targets[i],
           fmt::format("must be within the initial path's {} s", initial_len));
+  ValidateController(file);
   if (planner.switch_threshold < stop.threshold)
     Bad(file, "planner.switch_threshold", planner.switch_threshold,
         fmt::format("must be >= stop.threshold ({})", stop.threshold));
+}
+
+void Scenario::ValidateController(const std::string& file) const {
+  const ControllerEntry& e = FindController(controller.name);
+  const bool python = controller.name == "python";
+  if (python && controller.script.empty())
+    Bad(file, "controller.script", "''", "the python controller needs the path of a .py file");
+  if (!python && !controller.script.empty())
+    Bad(file, "controller.script", controller.script, "only used with controller.name python");
+  for (const auto& [key, value] : controller.options) {
+    const ControllerOption* opt = nullptr;
+    for (const auto& o : e.options)
+      if (o.key == key) opt = &o;
+    if (!opt) {
+      if (e.open_options) continue;
+      std::string known;
+      for (const auto& o : e.options) known += " " + o.key;
+      Bad(file, "controller.options." + key, value,
+          fmt::format("unknown option of controller '{}' (its options:{})", e.name, known.empty() ? " none" : known));
+    }
+    if (opt->lo <= opt->hi) {
+      double v = 0;
+      size_t used = 0;
+      try {
+        v = std::stod(value, &used);
+      } catch (...) {
+        used = 0;
+      }
+      if (used != value.size() || !std::isfinite(v))
+        Bad(file, "controller.options." + key, value, "expected a finite number");
+      if (v < opt->lo || v > opt->hi)
+        Bad(file, "controller.options." + key, value, fmt::format("must be in [{}, {}]", opt->lo, opt->hi));
+    }
+  }
+}
+
+void FillControllerDefaults(Scenario* s) {
+  for (const auto& o : FindController(s->controller.name).options)
+    if (!s->controller.options.count(o.key)) s->controller.options[o.key] = o.default_value;
 }
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file, const std::vector<Override>& overrides) {
@@ -440,6 +492,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& file, co
     throw std::invalid_argument(fmt::format("{}:{}:{}: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
   s.Validate(file);
+  FillControllerDefaults(&s);
   return s;
 }
 

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -90,6 +91,10 @@ template <class T>
 struct IsArray : std::false_type {};
 template <class T, size_t N>
 struct IsArray<std::array<T, N>> : std::true_type {};
+template <class T>
+struct IsStringMap : std::false_type {};
+template <>
+struct IsStringMap<std::map<std::string, std::string>> : std::true_type {};
 template <class T>
 struct IsOptional : std::false_type {};
 template <class T>
@@ -200,6 +205,21 @@ class Reader {
         Read(n, path, inner);
         value = inner;
       }
+    } else if constexpr (IsStringMap<T>::value) {
+      // A flat mapping of plain names to scalars (controller options).
+      value.clear();
+      if (n.IsNull()) return;
+      if (!n.IsMap()) Fail(path, Text(n), "expected a mapping of names to values");
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        if (!it->first.IsScalar()) Fail(path, Text(n), "a key must be a plain name");
+        const std::string k = it->first.Scalar();
+        if (value.count(k))
+          throw std::invalid_argument(fmt::format("{}:{}:{}: duplicate key '{}.{}'", file_, it->first.Mark().line + 1,
+                                                  it->first.Mark().column + 1, path, k));
+        std::string v;
+        Read(it->second, path + "." + k, v);
+        value[k] = v;
+      }
     } else if constexpr (IsArray<T>::value) {
       if (!n.IsSequence() || n.size() != value.size())
         Fail(path, Text(n), fmt::format("expected a list of {} values", value.size()));
@@ -254,6 +274,10 @@ YAML::Node Writer::Encode(const T& value) {
     return YAML::Node(FormatDouble(value));
   } else if constexpr (std::is_integral_v<T>) {
     return YAML::Node(static_cast<long long>(value));
+  } else if constexpr (IsStringMap<T>::value) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (const auto& [k, v] : value) map[k] = v;
+    return map;
   } else if constexpr (IsOptional<T>::value) {
     if (!value) return YAML::Node(YAML::NodeType::Null);
     return Encode(*value);

@@ -1,8 +1,8 @@
-// Issue 6 acceptance regression: T1.2 (rope, partial servoing) seed 3 at the ci suite's
+// Acceptance regression: T1.2 (rope, partial servoing) seed 3 at the ci suite's
 // settings. With one correspondence round per frame and the paper's ARAP weights (Γ 0.1,
 // λ 1) the tracked rope slid along its axis (segment lengths 0.8-1.12 x rest while the Bullet
 // rope stayed within 3 %), the servo chased the slip and the episode stalled at 46 mm true
-// RMSE. The episode's defaults for linear objects (3 rounds, and since session 5 the stiffer
+// RMSE. The arap controller's defaults for linear objects (3 rounds, and the stiffer
 // prior of tracking::LinearObjectFit(), Γ 1 λ 2) converge. The 1-round paper-weights run is
 // the negative control: it shows this seed really exercises the failure, so the default's
 // pass is not vacuous. Either fix alone also converges here (3 rounds + paper weights:
@@ -19,21 +19,20 @@ namespace {
 
 nlohmann::json RunT12Seed3(int rounds, const std::string& weights = "auto") {
   // The ci suite's overrides for T1.2 (assets/suites/ci.yaml), seed 3.
-  EpisodeOptions eo;
-  eo.linear_correspondence_rounds = rounds;
   return sb::bench::testing::RunShipped("T1.2",
                                         {"stop.duration=12", "object.surface_samples=600",
                                          "sim.dt=0.016666666666666666", "stop.threshold=0.006", "seed=3",
-                                         "tracking.weights=" + weights},
-                                        fmt::format("r{}-{}", rounds, weights), eo);
+                                         "tracking.weights=" + weights,
+                                         fmt::format("tracking.linear_correspondence_rounds={}", rounds)},
+                                        fmt::format("r{}-{}", rounds, weights));
 }
 
 }  // namespace
 
 TEST_CASE("T1.2 seed 3 (ci settings) converges with the linear-object correspondence rounds", "[slow][acceptance]") {
-  const nlohmann::json j = RunT12Seed3(EpisodeOptions{}.linear_correspondence_rounds);
+  const nlohmann::json j = RunT12Seed3(TrackingSpec{}.linear_correspondence_rounds);
   INFO(j.dump(2));
-  CHECK(EpisodeOptions{}.linear_correspondence_rounds == 3);
+  CHECK(TrackingSpec{}.linear_correspondence_rounds == 3);
   CHECK(j["status"] == "converged");
   // The ci gate: final true shape RMSE <= 5 mm or >= 90 % reduction (measured at the ci
   // suite's 6 mm threshold: 3.8 mm, 97 %; at 8 mm 4.6 mm, 96 %; paper weights at 8 mm: 8.0 mm, 94 %).
@@ -53,12 +52,11 @@ TEST_CASE("T1.2 seed 3 (ci settings) with one round and the paper's weights slip
   CHECK(j["tracking_rmse_m"]["max"].get<double>() > 0.015);
 }
 
-TEST_CASE("EpisodeOptions::linear_correspondence_rounds < 1 is rejected", "[acceptance]") {
-  const Scenario s = LoadScenario(std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T1.2.yaml");
-  EpisodeOptions eo;
-  eo.linear_correspondence_rounds = 0;
-  CHECK_THROWS_AS(RunEpisode(s, (std::filesystem::temp_directory_path() / "softbench-rope-slip-bad").string(), eo),
-                  std::invalid_argument);
+TEST_CASE("tracking.linear_correspondence_rounds < 1 is rejected naming the key", "[acceptance]") {
+  const std::string file = std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T1.2.yaml";
+  CHECK(LoadScenario(file, {ParseOverride("tracking.linear_correspondence_rounds=1")}).tracking.linear_correspondence_rounds == 1);
+  CHECK_THROWS_WITH(LoadScenario(file, {ParseOverride("tracking.linear_correspondence_rounds=0")}),
+                    Catch::Contains("tracking.linear_correspondence_rounds = 0"));
 }
 
 TEST_CASE("scenario tracking.weights: default auto, round-trips, bad value names key and value", "[bench][scenario]") {

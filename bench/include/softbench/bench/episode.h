@@ -4,7 +4,9 @@
 /// Writes into out_dir: scenario.resolved.yaml, meta.json, steps.csv, summary.json (and plots,
 /// and the shape figures desired.png / initial.png / final.png, see figures.h).
 #include <nlohmann/json.hpp>
+#include <cmath>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,10 @@ class LatticeModel;
 }
 namespace sb::servo {
 struct NodePartition;
+}
+namespace sb::ctrl {
+class Controller;
+struct EpisodeInfo;
 }
 
 namespace sb::bench {
@@ -63,15 +69,58 @@ struct EpisodeOptions {
   /// Called at every servo frame before the controller step (e.g. `softbench jacobians`).
   /// Its cost is not counted in the servo timings. Exceptions end the episode (status error).
   ServoProbe servo_probe;
-  /// Correspondence rounds per tracking frame (TrackerOptions::correspondence_rounds) for
-  /// linear objects (object.kind rope / string), >= 1; other kinds use the paper's 1. Default 3:
-  /// one round lets the tracked rope slide along its axis (see episode.cpp); 1 is the ablation.
-  int linear_correspondence_rounds = 3;
 };
 
 /// Never throws for numerical outcomes (they become the status); throws std::invalid_argument
 /// only for a scenario the engine/controller reject at construction. Returns summary.json.
 nlohmann::json RunEpisode(const Scenario& scenario, const std::string& out_dir, const EpisodeOptions& options = {});
+/// Same, with the given controller instead of the registered `scenario.controller.name`
+/// (e.g. a Python object); summary.json "controller" still names scenario.controller.name.
+nlohmann::json RunEpisode(const Scenario& scenario, const std::string& out_dir, const EpisodeOptions& options,
+                          std::unique_ptr<ctrl::Controller> controller);
+
+/// One observation of a step-wise episode, owning its data (Env).
+struct EnvObservation {
+  double time = 0, phase_time = 0;  ///< [s] since the episode / the phase began
+  std::string phase;
+  Points cloud;                     ///< 3×M noisy object points, world [m]
+  int depth_width = 0, depth_height = 0;
+  std::vector<float> depth;         ///< row-major depth [m], 0 = no return
+  std::vector<Isometry3> X_WG;      ///< gripper poses (world)
+};
+struct EnvStep {
+  EnvObservation obs;
+  double shape_rmse_m = NAN;        ///< ground truth: true shape RMSE of the servoed region [m]
+  bool done = false;                ///< the episode has ended (see status)
+  std::string status = "running";   ///< "running" or the episode's final status
+};
+
+/// A step-wise episode for users who drive their own loop (the Python `softbench.Env`):
+/// Reset() runs the scripted phases (grasp, desired path, initial path) and returns the first
+/// servo-phase observation; Step() applies one twist per gripper for one control period.
+/// The same stop rules as RunEpisode end it (status in EnvStep). Deterministic: the same
+/// scenario and seed give the same observations.
+class Env {
+ public:
+  /// out_dir "" = write no files; else the results folder of RunEpisode, written by Close().
+  explicit Env(const Scenario& scenario, std::string out_dir = "");
+  ~Env();
+  Env(const Env&) = delete;
+  Env& operator=(const Env&) = delete;
+  EnvStep Reset();
+  /// Throws std::invalid_argument for a wrong twist count or a non-finite twist, std::logic_error
+  /// before Reset().
+  EnvStep Step(const std::vector<Twist>& twists);
+  const ctrl::EpisodeInfo& Info() const;
+  /// Ends the episode (writes the results when out_dir was given) and returns summary.json.
+  nlohmann::json Close();
+
+ private:
+  EnvStep Current() const;
+  Scenario s_;
+  std::string dir_;
+  std::unique_ptr<class EpisodeRunner> runner_;
+};
 
 /// True when the engine, camera, tracker and servo modules were all built in.
 bool EpisodesAvailable();

@@ -36,6 +36,9 @@ class CsvTable {
   void Add(long long v);
   void Add(int v) { Add(static_cast<long long>(v)); }
   void Add(const std::string& s);     ///< quoted if it holds , " or newline
+  /// The text of one cell, as Add writes it.
+  static std::string Cell(double v);
+  static std::string Cell(const std::string& s);
   std::string Text() const;           ///< throws std::logic_error on a ragged row (our bug)
   void Write(const std::string& path) const { WriteFileAtomic(path, Text()); }
   size_t NumRows() const { return rows_.size(); }

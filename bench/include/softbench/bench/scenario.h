@@ -9,6 +9,7 @@
 /// Object-relative grasp points are in the object's rest frame O (centred on the object,
 /// x along its longest side, z up for flat objects).
 #include <array>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -174,6 +175,9 @@ struct StopSpec {
   double stall_window = 3.0;     ///< stalled when RMSE improved < stall_ratio over this [s]
   double stall_ratio = 0.01;     ///< relative improvement counted as progress [-]
   double diverge_factor = 3.0;   ///< diverged when RMSE > factor · initial (and > 2·threshold)
+  /// Converged = the true shape RMSE stayed below `threshold` for this long [s] (a first
+  /// crossing of a swinging object is not convergence).
+  double hold = 1.0;
   bool operator==(const StopSpec&) const = default;
 };
 
@@ -193,7 +197,21 @@ struct TrackingSpec {
   /// (tracking::LatticeFitOptions::CameraTuned(): Γ 1, λ 0.5), "linear"
   /// (tracking::LinearObjectFit(): Γ 1, λ 2).
   std::string weights = "auto";
+  /// Match-then-fit rounds per frame for ropes and strings (other kinds: the paper's 1).
+  int linear_correspondence_rounds = 3;
   bool operator==(const TrackingSpec&) const = default;
+};
+
+/// Which controller runs the episode (bench/include/softbench/bench/controllers.h lists them:
+/// `softbench list`). The `arap` controller's options are the scenario's lattice, servo,
+/// tracking and planner keys; the others take theirs under `options` (scalars, checked
+/// against the controller's option list, defaults filled in the resolved scenario).
+struct ControllerSpec {
+  std::string name = "arap";
+  std::string script;                          ///< python: path of the .py file (relative to the working directory)
+  std::string class_name = "Controller";       ///< python: the class in `script` (YAML key `class`)
+  std::map<std::string, std::string> options;  ///< controller-specific scalars (YAML scalar text)
+  bool operator==(const ControllerSpec&) const = default;
 };
 
 struct Scenario {
@@ -212,13 +230,20 @@ struct Scenario {
   StopSpec stop;
   PlannerSpec planner;
   TrackingSpec tracking;
+  ControllerSpec controller;
   bool operator==(const Scenario&) const = default;
 
   /// Cross-field rules; throws std::invalid_argument naming the key path (prefix "<file>: ").
   void Validate(const std::string& file = "<scenario>") const;
+  /// The controller keys: a registered name, its option keys and numeric ranges.
+  void ValidateController(const std::string& file) const;
   /// Servo-phase frame cap (max_steps, or duration·control_rate).
   int MaxServoSteps() const;
 };
+
+/// Writes every option default of the scenario's controller that is not set (the resolved
+/// scenario states them).
+void FillControllerDefaults(Scenario* s);
 
 /// One `--set key.path=value` override; `value` is YAML scalar/flow text ("0.5", "[1,2,3]").
 struct Override {
