@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""RMSE curves of one episode (like the paper's right-hand graphs): lattice RMSE over the
-servoed nodes, true shape RMSE and tracking RMSE vs time, from <dir>/steps.csv -> <dir>/rmse.png.
+"""RMSE curves of one episode (like the paper's right-hand graphs): the controller's own
+error estimate, true shape RMSE and tracking RMSE vs time, from <dir>/steps.csv -> <dir>/rmse.png.
 Usage: plot_episode.py RESULTS_DIR. Exits 2 (and the caller warns) if matplotlib is missing."""
 import csv
 import os
@@ -28,10 +28,11 @@ def main():
         return 1
     t = [float(r["time_s"]) for r in rows]
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(t, column(rows, "lattice_rmse_m"), label="lattice RMSE (servoed nodes, tracked)")
+    est = "estimate_rmse_m" if "estimate_rmse_m" in rows[0] else "lattice_rmse_m"
+    ax.plot(t, column(rows, est), label="controller's estimate (arap: lattice RMSE)")
     ax.plot(t, column(rows, "shape_rmse_m"), label="true shape RMSE (simulator)")
     ax.plot(t, column(rows, "tracking_rmse_m"), label="tracking RMSE", alpha=0.7)
-    servo = [ti for ti, r in zip(t, rows) if r["phase"] == "servo"]
+    servo = [ti for ti, r in zip(t, rows) if r["phase"].startswith("servo")]
     if servo:
         ax.axvline(servo[0], color="grey", ls="--", lw=0.8)
         ax.text(servo[0], ax.get_ylim()[1] * 0.95, " servo", color="grey", va="top")

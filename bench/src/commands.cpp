@@ -32,10 +32,10 @@ int RunCommand(const RunCommandOptions& o) {
   const nlohmann::json summary = RunEpisode(s, out, eo);
   const std::string status = summary.value("status", std::string("error"));
   auto mm = [](const nlohmann::json& j) { return j.is_number() ? fmt::format("{:.2f}", j.get<double>() * 1e3) : "–"; };
-  std::cout << fmt::format("{} seed {}: {} after {} steps; lattice RMSE {} → {} mm, true RMSE {} → {} mm; {}\n", s.name,
-                           s.seed, status, summary.value("steps", 0), mm(summary["lattice_rmse_m"]["initial"]),
-                           mm(summary["lattice_rmse_m"]["final"]), mm(summary["shape_rmse_m"]["initial"]),
-                           mm(summary["shape_rmse_m"]["final"]), out);
+  std::cout << fmt::format("{} seed {}: {} after {} steps; true RMSE {} → {} mm (estimate {} → {} mm); {}\n", s.name,
+                           s.seed, status, summary.value("steps", 0), mm(summary["shape_rmse_m"]["initial"]),
+                           mm(summary["shape_rmse_m"]["final"]), mm(summary["estimate_rmse_m"]["initial"]),
+                           mm(summary["estimate_rmse_m"]["final"]), out);
   if (!summary.value("message", std::string()).empty()) std::cout << "  " << summary["message"].get<std::string>() << "\n";
   return status == "converged" ? 0 : 3;
 }

@@ -35,7 +35,6 @@ std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario& s) {
   o.planner = s.planner.mode;
   o.planner_targets = s.planner.targets;
   o.planner_switch_rmse = s.planner.switch_threshold;
-  o.stop_threshold = s.stop.threshold;
   return std::make_unique<arap::ArapController>(std::move(o));
 }
 

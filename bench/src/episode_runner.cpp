@@ -324,49 +324,73 @@ bool EpisodeRunner::ServoFrame(const std::vector<Twist>* external) {
     ended_ = true;
     return false;
   }
+  // Scoring: the ground truth decides. The controller's estimate is recorded beside it.
+  const double t = time_ - t_servo0_;
   const double est = last_estimate_;
   const double shape = Rms(truth_, truth_star_, &region_points_);
+  const double thr = s_.stop.threshold;
   if (servo_steps_ == 0) initial_estimate_ = est, initial_shape_ = shape;
   last_estimate_scored_ = est, last_shape_ = shape;
   if (TimedOut()) {
     End("timeout", TimeoutMessage());
     return false;
   }
-  if (est < s_.stop.threshold) {
-    End("converged", "");
-    summary_["time_to_threshold_s"] = time_ - t_servo0_;
-    summary_["steps_to_threshold"] = servo_steps_;
+  if (shape < thr) {
+    if (!std::isfinite(first_crossing_)) {
+      first_crossing_ = t;
+      summary_["time_to_threshold_s"] = t;
+      summary_["steps_to_threshold"] = servo_steps_;
+    }
+    if (!std::isfinite(band_start_)) band_start_ = t;
+  } else {
+    band_start_ = NAN;
+  }
+  // Sustained: below the threshold over stop.hold (the frames in between all below).
+  if (std::isfinite(band_start_) && t - band_start_ >= s_.stop.hold - 1e-9) {
+    summary_["time_to_converged_s"] = band_start_;
+    End("converged", stopped_reason_.empty() ? "" : "controller stopped: " + stopped_reason_);
     return false;
   }
-  if (est > s_.stop.diverge_factor * initial_estimate_ && est > 2 * s_.stop.threshold) {
-    End("diverged", fmt::format("lattice RMSE {:.1f} mm > {} x initial", est * 1e3, s_.stop.diverge_factor));
+  if (shape > s_.stop.diverge_factor * initial_shape_ && shape > 2 * thr) {
+    End("diverged", fmt::format("true shape RMSE {:.1f} mm > {} x initial", shape * 1e3, s_.stop.diverge_factor));
     return false;
   }
-  if (eo_.servo_probe) Probe();  // before the timed part: a probe's cost is not servo cost
+  // After the controller stopped, the grippers hold still for stop.hold: converged if the
+  // truth settles below the threshold for that long, else stalled.
+  if (stopped_ && t - stopped_at_ >= s_.stop.hold - 1e-9 && !std::isfinite(band_start_)) {
+    End("stalled", fmt::format("controller stopped: {}; true shape RMSE {:.1f} mm after {} s still", stopped_reason_,
+                               shape * 1e3, s_.stop.hold));
+    return false;
+  }
+  if (eo_.servo_probe && !stopped_) Probe();  // before the timed part: a probe's cost is not servo cost
   StepRow row;
-  row.phase = "servo";
-  std::vector<Twist> twists;
+  row.phase = stopped_ ? "servo_hold" : "servo";
+  std::vector<Twist> twists(s_.grippers.size());
   if (external) {
     ctrl::Action a;
     a.twists = *external;
     twists = CheckedTwists(a);
-  } else {
+  } else if (!stopped_) {
     const auto t0 = Clock::now();
-    ctrl::Action a = Call([&] { return ctrl_->Act(time_ - t_servo0_); });
+    ctrl::Action a = Call([&] { return ctrl_->Act(t); });
     row.ms_act = Ms(t0, Clock::now());
     act_ms_.push_back(row.ms_act);
     twists = CheckedTwists(a);
     row.diagnostics = std::move(a.diagnostics);
     if (a.done) {
-      End("stalled", a.reason);
-      return false;
+      stopped_ = true;
+      stopped_at_ = t;
+      stopped_reason_ = a.reason.empty() ? "done" : a.reason;
+      summary_["controller_stop"] = {{"time_s", t}, {"reason", stopped_reason_}};
+      twists.assign(s_.grippers.size(), Twist{});
+      row.phase = "servo_hold";
     }
   }
   Frame(twists, &row);
-  steps_.Add(std::move(row));
   if (eo_.verbose)
     std::cerr << fmt::format("t {:.2f} true {:.1f} mm estimate {:.1f} mm\n", time_, 1e3 * row.shape_rmse,
                              1e3 * row.estimate_rmse);
+  steps_.Add(std::move(row));
   ++servo_steps_;
   return true;
 }
@@ -442,10 +466,12 @@ nlohmann::json EpisodeRunner::Finish() {
   summary_["status"] = status_;
   summary_["message"] = message_;
   summary_["controller"] = ctrl_name_;
+  summary_["threshold_m"] = s_.stop.threshold;
+  summary_["hold_s"] = s_.stop.hold;
   summary_["privileged"] = (ctrl_ && FindController(ctrl_name_).privileged) || s_.servo.jacobian == "sim";
   if (in_servo_) {
     summary_["steps"] = servo_steps_;
-    summary_["lattice_rmse_m"] = {{"initial", Num(initial_estimate_)}, {"final", Num(last_estimate_scored_)}};
+    summary_["estimate_rmse_m"] = {{"initial", Num(initial_estimate_)}, {"final", Num(last_estimate_scored_)}};
     summary_["shape_rmse_m"] = {{"initial", Num(initial_shape_)}, {"final", Num(last_shape_)}};
     summary_["servo_seconds"] = time_ - t_servo0_;
   }

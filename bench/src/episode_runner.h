@@ -99,6 +99,10 @@ class EpisodeRunner {
   double t_servo0_ = 0;
   double initial_estimate_ = NAN, initial_shape_ = NAN, last_shape_ = NAN, last_estimate_scored_ = NAN;
   std::string status_ = "running", message_;
+  double first_crossing_ = NAN, band_start_ = NAN;  // servo time [s] of the first / current crossing
+  bool stopped_ = false;                           // the controller reported done
+  double stopped_at_ = NAN;
+  std::string stopped_reason_;
 
   Clock::time_point t_start_ = Clock::now();
   ShapeFigureInputs fig_;

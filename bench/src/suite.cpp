@@ -169,12 +169,13 @@ bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, co
                        const std::vector<std::string>& fails) {
   std::ostringstream md;
   md << "# Suite `" << suite_name << "`\n\n";
-  md << "| task | seed | status | lattice RMSE [mm] init → final | true RMSE [mm] init → final | time to threshold [s] "
-        "| FPS track / servo / total | jacobian | gate |\n";
-  md << "|---|---|---|---|---|---|---|---|---|\n";
-  CsvTable csv({"task", "seed", "status", "lattice_rmse_initial_m", "lattice_rmse_final_m", "shape_rmse_initial_m",
-                "shape_rmse_final_m", "tracking_rmse_mean_m", "tracking_rmse_max_m", "time_to_threshold_s", "steps",
-                "fps_tracking", "fps_servoing", "fps_total", "jacobian", "gate_passed", "gate_message"});
+  md << "| task | controller | seed | status | true RMSE [mm] init → final | first crossing / converged [s] "
+        "| estimate [mm] init → final | FPS track / servo / total | jacobian | gate |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
+  CsvTable csv({"task", "controller", "seed", "status", "estimate_rmse_initial_m", "estimate_rmse_final_m",
+                "shape_rmse_initial_m", "shape_rmse_final_m", "tracking_rmse_mean_m", "tracking_rmse_max_m",
+                "time_to_threshold_s", "time_to_converged_s", "steps", "fps_tracking", "fps_servoing", "fps_total",
+                "jacobian", "gate_passed", "gate_message"});
   json failures = json::array();
   bool all = true;
   for (size_t i = 0; i < summaries.size(); ++i) {
@@ -183,29 +184,34 @@ bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, co
     const bool pass = fails[i].empty();
     all = all && pass;
     if (!pass) failures.push_back({{"task", task}, {"seed", s.value("seed", 0u)}, {"reason", fails[i]}});
-    md << fmt::format("| {} | {} | {} | {} → {} | {} → {} | {} | {} / {} / {} | {} | {} |\n", task, s.value("seed", 0u),
-                      s.value("status", std::string("error")), Mm(NumOr(s, "lattice_rmse_m", "initial")),
-                      Mm(NumOr(s, "lattice_rmse_m", "final")), Mm(NumOr(s, "shape_rmse_m", "initial")),
+    const std::string controller = s.value("controller", std::string("arap"));
+    const std::string jac = s.contains("jacobian") && s["jacobian"].is_string() ? s["jacobian"].get<std::string>() : "–";
+    md << fmt::format("| {} | {}{} | {} | {} | {} → {} | {} / {} | {} → {} | {} / {} / {} | {} | {} |\n", task, controller,
+                      s.value("privileged", false) ? " (privileged)" : "", s.value("seed", 0u),
+                      s.value("status", std::string("error")), Mm(NumOr(s, "shape_rmse_m", "initial")),
                       Mm(NumOr(s, "shape_rmse_m", "final")), Fixed(NumOr(s, "time_to_threshold_s"), 2),
-                      Fixed(NumOr(s, "fps", "tracking"), 0), Fixed(NumOr(s, "fps", "servoing"), 0),
-                      Fixed(NumOr(s, "fps", "total"), 0), s.value("jacobian", std::string("?")),
+                      Fixed(NumOr(s, "time_to_converged_s"), 2), Mm(NumOr(s, "estimate_rmse_m", "initial")),
+                      Mm(NumOr(s, "estimate_rmse_m", "final")), Fixed(NumOr(s, "fps", "tracking"), 0),
+                      Fixed(NumOr(s, "fps", "servoing"), 0), Fixed(NumOr(s, "fps", "total"), 0), jac,
                       pass ? "pass" : "**FAIL**: " + fails[i]);
     csv.NewRow();
     csv.Add(task);
+    csv.Add(controller);
     csv.Add(static_cast<long long>(s.value("seed", 0u)));
     csv.Add(s.value("status", std::string("error")));
-    csv.Add(NumOr(s, "lattice_rmse_m", "initial"));
-    csv.Add(NumOr(s, "lattice_rmse_m", "final"));
+    csv.Add(NumOr(s, "estimate_rmse_m", "initial"));
+    csv.Add(NumOr(s, "estimate_rmse_m", "final"));
     csv.Add(NumOr(s, "shape_rmse_m", "initial"));
     csv.Add(NumOr(s, "shape_rmse_m", "final"));
     csv.Add(NumOr(s, "tracking_rmse_m", "mean"));
     csv.Add(NumOr(s, "tracking_rmse_m", "max"));
     csv.Add(NumOr(s, "time_to_threshold_s"));
+    csv.Add(NumOr(s, "time_to_converged_s"));
     csv.Add(static_cast<long long>(s.value("steps", 0)));
     csv.Add(NumOr(s, "fps", "tracking"));
     csv.Add(NumOr(s, "fps", "servoing"));
     csv.Add(NumOr(s, "fps", "total"));
-    csv.Add(s.value("jacobian", std::string("?")));
+    csv.Add(jac);
     csv.Add(pass ? 1 : 0);
     csv.Add(fails[i]);
   }

@@ -106,7 +106,7 @@ size_t WriteSweepTables(const std::string& out, const SweepPlan& plan,
                         const std::vector<std::optional<json>>& sums, const std::string& shard) {
   std::vector<std::string> header = {"cell", "scenario"};
   header.insert(header.end(), plan.keys.begin(), plan.keys.end());
-  for (const char* h : {"seed", "status", "success", "lattice_rmse_initial_m", "lattice_rmse_final_m",
+  for (const char* h : {"seed", "status", "success", "estimate_rmse_initial_m", "estimate_rmse_final_m",
                         "shape_rmse_initial_m", "shape_rmse_final_m", "shape_rmse_reduction", "tracking_rmse_mean_m",
                         "tracking_rmse_max_m", "time_to_threshold_s", "steps", "jacobian", "gate_message", "message",
                         // timing columns last: the only ones that differ between identical runs
@@ -125,7 +125,7 @@ size_t WriteSweepTables(const std::string& out, const SweepPlan& plan,
                     plan.gates.min_reduction * 100);
   md << "| cell | scenario |";
   for (const auto& k : plan.keys) md << " " << ShortKey(k) << " |";
-  md << " seed | status | success | true RMSE [mm] init → final | lattice RMSE [mm] init → final | time to threshold [s] "
+  md << " seed | status | success | true RMSE [mm] init → final | estimate [mm] init → final | time to threshold [s] "
         "| FPS track / servo / total |\n|---|---|";
   for (size_t i = 0; i < plan.keys.size(); ++i) md << "---|";
   md << "---|---|---|---|---|---|---|\n";
@@ -147,8 +147,8 @@ size_t WriteSweepTables(const std::string& out, const SweepPlan& plan,
     csv.Add(static_cast<long long>(c.seed));
     csv.Add(status);
     csv.Add(ok ? 1 : 0);
-    csv.Add(Get(s, "lattice_rmse_m", "initial"));
-    csv.Add(Get(s, "lattice_rmse_m", "final"));
+    csv.Add(Get(s, "estimate_rmse_m", "initial"));
+    csv.Add(Get(s, "estimate_rmse_m", "final"));
     csv.Add(ini);
     csv.Add(fin);
     csv.Add(red);
@@ -167,7 +167,7 @@ size_t WriteSweepTables(const std::string& out, const SweepPlan& plan,
     md << "| " << c.id << " | " << c.scenario << " |";
     for (const auto& v : c.values) md << " " << (v ? *v : "–") << " |";
     md << fmt::format(" {} | {} | {} | {} → {} | {} → {} | {} | {} / {} / {} |\n", c.seed, status, ok ? "yes" : "no",
-                      Mm(ini), Mm(fin), Mm(Get(s, "lattice_rmse_m", "initial")), Mm(Get(s, "lattice_rmse_m", "final")),
+                      Mm(ini), Mm(fin), Mm(Get(s, "estimate_rmse_m", "initial")), Mm(Get(s, "estimate_rmse_m", "final")),
                       Fixed(Get(s, "time_to_threshold_s"), 2), Fixed(Get(s, "fps", "tracking"), 0),
                       Fixed(Get(s, "fps", "servoing"), 0), Fixed(Get(s, "fps", "total"), 0));
     json params = json::object();

@@ -209,7 +209,7 @@ TEST_CASE("merge of shard folders writes the unsharded table byte for byte", "[b
     all[k] = nlohmann::json{{"scenario", "T2.1"}, {"seed", plan.cells[k].seed}, {"status", ok ? "converged" : "stalled"},
                             {"message", ok ? "" : "no progress"}, {"steps", 100 + k},
                             {"shape_rmse_m", {{"initial", 0.05}, {"final", ok ? 0.002 : 0.03 + 0.001 * k}}},
-                            {"lattice_rmse_m", {{"initial", 0.04}, {"final", nullptr}}},
+                            {"estimate_rmse_m", {{"initial", 0.04}, {"final", nullptr}}},
                             {"time_to_threshold_s", ok ? nlohmann::json(1.5 + k) : nlohmann::json(nullptr)},
                             {"fps", {{"tracking", 500.0 + k}, {"servoing", 2000.0}, {"total", 400.0}}},
                             {"jacobian", "exact"}, {"wall_seconds", 3.0}};

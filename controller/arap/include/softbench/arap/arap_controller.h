@@ -5,8 +5,9 @@
 /// intermediate-target planner (§VII-E) when asked.
 ///
 /// Its error estimate is the lattice RMSE over the servoed nodes to the recorded s* (what the
-/// paper plots); it reports done when that estimate is below `stop_threshold` (the paper's
-/// stop rule) or when the servo makes no progress at the final target.
+/// paper plots and stops on). It reports done only when the servo makes no progress at the
+/// final target: whether the shape is reached is the bench's call, from the ground truth
+/// (a lattice estimate below the threshold is not a true shape below it).
 #include <functional>
 #include <memory>
 #include <optional>
@@ -44,7 +45,6 @@ struct ArapOptions {
   std::string planner = "none";
   std::vector<double> planner_targets;  ///< [s] along the initial path
   double planner_switch_rmse = 0.015;   ///< [m]
-  double stop_threshold = 0.005;        ///< done below this estimate [m]
   JacobianFactory jacobian_factory;     ///< required when servo.jacobian = "sim"
   void Validate() const;                ///< throws std::invalid_argument naming the field
 };
