@@ -34,4 +34,4 @@ servo: {action_mask: full, gain: 1.0}
 # Side view (the droop is in the x-z plane); 848x480 as for the other rope tasks.
 camera: {eye: [0, -0.7, 0.4], target: [0, 0, 0.38], up: [0, 0, 1],
          intrinsics: {width: 848, height: 480, fx: 424.23, fy: 424.23, cx: 423.43, cy: 236.36}}
-stop: {duration: 12, threshold: 0.008}
+stop: {duration: 12, threshold: 0.005}  # one rule: 5 mm true shape RMSE held 1 s (docs: results/README.md)

@@ -31,4 +31,4 @@ servo: {action_mask: planar, gain: 1.0}
 # stalled at 18.7 mm lattice RMSE); at 848x480 T1.1 seeds 1-3 and T1.2/T1.3 seed 1 converge (ci settings).
 camera: {eye: [0, -0.15, 0.6], target: [0, 0.02, 0.0], up: [0, 1, 0],
          intrinsics: {width: 848, height: 480, fx: 424.23, fy: 424.23, cx: 423.43, cy: 236.36}}
-stop: {duration: 25, threshold: 0.008}  # rope: 15x3x3 lattice on a 1 cm rope, tracking floor ~5 mm
+stop: {duration: 25, threshold: 0.005}  # one rule: 5 mm true shape RMSE held 1 s (docs: results/README.md)

@@ -21,4 +21,4 @@ initial_path:
         - {rotate: [-0.9, 0, 0]}
 servo: {action_mask: full, gain: 1.0}
 camera: {eye: [0, -0.25, 0.95], target: [0, 0, 0.25], up: [0, 1, 0]}
-stop: {duration: 25, threshold: 0.004}
+stop: {duration: 25, threshold: 0.005}  # one rule: 5 mm true shape RMSE held 1 s (docs: results/README.md)

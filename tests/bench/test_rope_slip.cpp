@@ -21,7 +21,7 @@ nlohmann::json RunT12Seed3(int rounds, const std::string& weights = "auto") {
   // The ci suite's overrides for T1.2 (assets/suites/ci.yaml), seed 3.
   return sb::bench::testing::RunShipped("T1.2",
                                         {"stop.duration=12", "object.surface_samples=600",
-                                         "sim.dt=0.016666666666666666", "stop.threshold=0.006", "seed=3",
+                                         "sim.dt=0.016666666666666666", "stop.threshold=0.005", "seed=3",
                                          "tracking.weights=" + weights,
                                          fmt::format("tracking.linear_correspondence_rounds={}", rounds)},
                                         fmt::format("r{}-{}", rounds, weights));
