@@ -30,21 +30,16 @@ void ArapController::Begin(const ctrl::EpisodeInfo& info) {
   opt_.Validate();
   info_ = info;
   model_.emplace(lattice::LatticeModel::Build(info.rest_cloud, opt_.lattice));
-  tracking::TrackerOptions to;
   // Linear objects: the surface data leave the slide along the axis unobservable, and one
   // match-then-fit round per frame (the paper) lets the lattice stretch in the middle and
   // compress at the ends while the simulated rope stays inextensible (T1.2 seed 3, ci
   // settings: tracked segment lengths 0.8-1.12 x rest, 12 mm tracking RMSE, 11.7 mm of it
   // tangential; the servo then chased the slip). Re-matching from the deformed shape
-  // (3 rounds) halved the slip; other objects keep the paper's single round.
-  // They also take a stiffer ARAP prior (tracking::LinearObjectFit(): Γ = 1, λ = 2): the
-  // paper's Γ = 0.1 let the tracked lattice drift in the modes the thin rope's surface
-  // barely observes, so s* and the servoed lattice disagreed where the true shapes agreed.
-  const bool linear = info.object_kind == "rope" || info.object_kind == "string";
-  if (linear) to.correspondence_rounds = opt_.linear_correspondence_rounds;
-  const std::string& w = opt_.weights;
-  if (w == "linear" || (w == "auto" && linear)) to.fit = tracking::LinearObjectFit();
-  else if (w == "camera") to.fit = tracking::LatticeFitOptions::CameraTuned();  // "paper": the defaults
+  // (3 rounds) halved the slip; other objects keep the paper's single round. They also take
+  // a stiffer ARAP prior (tracking::LinearObjectFit(): Γ = 1, λ = 2): the paper's Γ = 0.1 let
+  // the tracked lattice drift in the modes the thin rope's surface barely observes.
+  const tracking::TrackerOptions to =
+      tracking::TrackerOptionsFor(info.object_kind, opt_.weights, opt_.linear_correspondence_rounds);
   tracker_.emplace(*model_, to, Isometry3::Identity());
   view_.K = info.camera.K;
   view_.X_WC = info.camera.X_WC;

@@ -362,4 +362,13 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
   return r;
 }
 
+TrackerOptions TrackerOptionsFor(const std::string& object_kind, const std::string& weights, int linear_rounds) {
+  TrackerOptions to;
+  const bool linear = object_kind == "rope" || object_kind == "string";
+  if (linear) to.correspondence_rounds = linear_rounds;
+  if (weights == "linear" || (weights == "auto" && linear)) to.fit = LinearObjectFit();
+  else if (weights == "camera") to.fit = LatticeFitOptions::CameraTuned();
+  return to;
+}
+
 }  // namespace sb::tracking

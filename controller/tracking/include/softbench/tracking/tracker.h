@@ -120,6 +120,14 @@ inline LatticeFitOptions LinearObjectFit() {
   return o;
 }
 
+/// Tracker options for an object of `object_kind` (scenario object.kind): for ropes and
+/// strings `linear_rounds` match-then-fit rounds per frame (one round lets the tracked rope
+/// slide along its barely observed axis) and, with weights "auto", LinearObjectFit(); other
+/// kinds the paper's single round. weights: "auto" | "paper" (the defaults) | "camera"
+/// (LatticeFitOptions::CameraTuned) | "linear" (LinearObjectFit).
+TrackerOptions TrackerOptionsFor(const std::string& object_kind, const std::string& weights = "auto",
+                                 int linear_rounds = 3);
+
 enum class TrackStatus {
   kOk,            ///< tracked, flip-flop converged
   kNotConverged,  ///< tracked, flip-flop hit its cap (state updated, finite)
