@@ -1,4 +1,5 @@
 #include "softbench/bench/commands.h"
+#include "softbench/bench/controllers.h"
 
 #include <iostream>
 
@@ -45,6 +46,12 @@ int ListCommand() {
   for (const auto& c : ListScenarios()) std::cout << fmt::format("  {:<10} {}\n", c.name, c.description);
   std::cout << "Suites (assets/suites):\n";
   for (const auto& c : ListSuites()) std::cout << fmt::format("  {:<10} {}\n", c.name, c.description);
+  std::cout << "Controllers (scenario key controller.name; options under controller.options):\n";
+  for (const auto& c : Controllers()) {
+    std::cout << fmt::format("  {:<12} {}{}\n", c.name, c.privileged ? "[privileged] " : "", c.description);
+    for (const auto& o : c.options ? c.options() : std::vector<ControllerOption>{})
+      std::cout << fmt::format("    {:<18} {:<8} {}\n", o.key, o.default_value, o.help);
+  }
   std::cout << "Demos:\n  sag        stiffness-vs-sag table of every object (engine sag study)\n";
   std::cout << (EpisodesAvailable() ? "episode runner: built\n"
                                     : "episode runner: NOT built (needs softbench::sim, render, tracking, servo)\n");

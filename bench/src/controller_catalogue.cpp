@@ -13,9 +13,15 @@ const std::vector<ControllerEntry>& Controllers() {
   static const std::vector<ControllerEntry> k = {
       {"arap",
        "the paper's lattice ARAP tracking + shape servoing; options: the lattice, servo, tracking and planner keys",
-       false, {}, false, &MakeArapController},
+       false, &NoOptionList, false, &MakeArapController},
+      {"pose-replay",
+       "oracle: drives each gripper back to its pose at the desired shape (what is reachable at all)", true,
+       &PoseReplayOptionList, false, &MakePoseReplayController},
+      {"adaptive",
+       "model-free Jacobian of tracked features, Broyden rank-one updates online (Navarro-Alarcon et al.)", false,
+       &AdaptiveOptionList, false, &MakeAdaptiveController},
       {"python", "a user's Python class (controller.script, controller.class; examples/python/)", false,
-       {{"timeout_s", "5", "wall-time limit of one call into Python [s]", 0.001, 3600}}, true, &MakePythonController},
+       &PythonOptionList, true, &MakePythonController},
   };
   return k;
 }

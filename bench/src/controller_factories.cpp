@@ -4,8 +4,13 @@
 #include <stdexcept>
 
 #include "softbench/arap/arap_controller.h"
+#include "softbench/baselines/adaptive.h"
+#include "softbench/baselines/pose_replay.h"
 #include "softbench/bench/scenario.h"
 #include "sim_jacobian.h"
+#ifdef SOFTBENCH_HAVE_PYTHON
+#include "softbench/python/embed.h"
+#endif
 
 namespace sb::bench {
 
@@ -38,8 +43,28 @@ std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario& s) {
   return std::make_unique<arap::ArapController>(std::move(o));
 }
 
-std::unique_ptr<ctrl::Controller> MakePythonController(const Scenario&) {
+std::unique_ptr<ctrl::Controller> MakePoseReplayController(const Scenario& s) {
+  return ctrl::MakePoseReplay(ctrl::ParsePoseReplayOptions(s.controller.options));
+}
+
+std::unique_ptr<ctrl::Controller> MakeAdaptiveController(const Scenario& s) {
+  return ctrl::MakeAdaptive(ctrl::ParseAdaptiveOptions(s.controller.options));
+}
+
+std::vector<ctrl::OptionInfo> NoOptionList() { return {}; }
+std::vector<ctrl::OptionInfo> PoseReplayOptionList() { return ctrl::PoseReplayOptionInfo(); }
+std::vector<ctrl::OptionInfo> AdaptiveOptionList() { return ctrl::AdaptiveOptionInfo(); }
+std::vector<ctrl::OptionInfo> PythonOptionList() {
+  return {{"timeout_s", "5", "wall-time limit of one call into Python [s]", 0.001, 3600}};
+}
+
+std::unique_ptr<ctrl::Controller> MakePythonController(const Scenario& s) {
+#ifdef SOFTBENCH_HAVE_PYTHON
+  return python::MakePythonController(s);
+#else
+  (void)s;
   throw std::invalid_argument("this softbench was built without Python support (pybind11 not found)");
+#endif
 }
 
 }  // namespace sb::bench

@@ -3,6 +3,9 @@
 // its controller from a resolved scenario. Defined in controller_factories.cpp when the
 // controllers are built in, as stubs that throw in the parsers-only build (episode_stub.cpp).
 #include <memory>
+#include <vector>
+
+#include "softbench/controller/options.h"
 
 namespace sb::ctrl {
 class Controller;
@@ -12,4 +15,11 @@ namespace sb::bench {
 struct Scenario;
 std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario& s);
 std::unique_ptr<ctrl::Controller> MakePythonController(const Scenario& s);
+std::unique_ptr<ctrl::Controller> MakePoseReplayController(const Scenario& s);
+std::unique_ptr<ctrl::Controller> MakeAdaptiveController(const Scenario& s);
+// Their option lists (ControllerEntry::options).
+std::vector<ctrl::OptionInfo> NoOptionList();
+std::vector<ctrl::OptionInfo> PythonOptionList();
+std::vector<ctrl::OptionInfo> PoseReplayOptionList();
+std::vector<ctrl::OptionInfo> AdaptiveOptionList();
 }  // namespace sb::bench

@@ -33,4 +33,14 @@ std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario&) {
 std::unique_ptr<ctrl::Controller> MakePythonController(const Scenario&) {
   throw std::invalid_argument("episode runner not built");
 }
+std::unique_ptr<ctrl::Controller> MakePoseReplayController(const Scenario&) {
+  throw std::invalid_argument("episode runner not built");
+}
+std::unique_ptr<ctrl::Controller> MakeAdaptiveController(const Scenario&) {
+  throw std::invalid_argument("episode runner not built");
+}
+std::vector<ctrl::OptionInfo> NoOptionList() { return {}; }
+std::vector<ctrl::OptionInfo> PythonOptionList() { return {}; }
+std::vector<ctrl::OptionInfo> PoseReplayOptionList() { return {}; }
+std::vector<ctrl::OptionInfo> AdaptiveOptionList() { return {}; }
 }  // namespace sb::bench

@@ -443,14 +443,15 @@ void Scenario::ValidateController(const std::string& file) const {
     Bad(file, "controller.script", "''", "the python controller needs the path of a .py file");
   if (!python && !controller.script.empty())
     Bad(file, "controller.script", controller.script, "only used with controller.name python");
+  const std::vector<ControllerOption> options = e.options ? e.options() : std::vector<ControllerOption>{};
   for (const auto& [key, value] : controller.options) {
     const ControllerOption* opt = nullptr;
-    for (const auto& o : e.options)
+    for (const auto& o : options)
       if (o.key == key) opt = &o;
     if (!opt) {
       if (e.open_options) continue;
       std::string known;
-      for (const auto& o : e.options) known += " " + o.key;
+      for (const auto& o : options) known += " " + o.key;
       Bad(file, "controller.options." + key, value,
           fmt::format("unknown option of controller '{}' (its options:{})", e.name, known.empty() ? " none" : known));
     }
@@ -471,7 +472,9 @@ void Scenario::ValidateController(const std::string& file) const {
 }
 
 void FillControllerDefaults(Scenario* s) {
-  for (const auto& o : FindController(s->controller.name).options)
+  const ControllerEntry& e = FindController(s->controller.name);
+  if (!e.options) return;
+  for (const auto& o : e.options())
     if (!s->controller.options.count(o.key)) s->controller.options[o.key] = o.default_value;
 }
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "softbench/controller/options.h"
+
 namespace sb::ctrl {
 class Controller;
 }
@@ -16,14 +18,8 @@ namespace sb::bench {
 
 struct Scenario;
 
-/// One option a controller accepts under `controller.options` (a YAML scalar).
-struct ControllerOption {
-  std::string key;
-  std::string default_value;  ///< YAML scalar text
-  std::string help;           ///< one line, with the unit
-  /// Numeric range check, inclusive; lo > hi = not numeric (any plain text).
-  double lo = 0, hi = -1;
-};
+/// One option a controller accepts under `controller.options` (controller/api options.h).
+using ControllerOption = ctrl::OptionInfo;
 
 struct ControllerEntry {
   std::string name;
@@ -31,7 +27,8 @@ struct ControllerEntry {
   /// Uses information a real robot would not have (e.g. the gripper poses that made the
   /// desired shape); recorded as summary.json "privileged".
   bool privileged = false;
-  std::vector<ControllerOption> options;
+  /// Its options (defaults and ranges); empty in the parsers-only build.
+  std::vector<ControllerOption> (*options)() = nullptr;
   /// Accepts any option key (passed through, e.g. to a Python class).
   bool open_options = false;
   /// Builds the controller for a resolved scenario; throws std::invalid_argument for a bad

@@ -1,0 +1,49 @@
+// The baseline controllers closed loop on the real tasks (ci settings), judged by the bench
+// from the ground truth: pose-replay reaches every sheet and volume task; adaptive reaches
+// T2.1 and T3.1 over three seeds. A controller that does nothing is the negative control.
+#include <catch2/catch.hpp>
+
+#include "episode_run.h"
+
+using namespace sb;
+using namespace sb::bench;
+
+namespace {
+
+// The ci suite's settings (assets/suites/ci.yaml).
+std::vector<std::string> Ci(std::vector<std::string> extra) {
+  std::vector<std::string> s = {"stop.duration=12", "object.surface_samples=600", "sim.dt=0.016666666666666666",
+                                "stop.threshold=0.005"};
+  s.insert(s.end(), extra.begin(), extra.end());
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("pose-replay converges on every T2.x / T3.x task (ci settings)", "[slow][controller]") {
+  for (const char* task : {"T2.1", "T2.2", "T2.3", "T2.4", "T2.5", "T2.6", "T3.1", "T3.2", "T3.3", "T3.4"}) {
+    const nlohmann::json j = sb::bench::testing::RunShipped(task, Ci({"controller.name=pose-replay"}), "pose-replay");
+    INFO(task << ": " << j.dump(2));
+    CHECK(j["status"] == "converged");
+    CHECK(j["privileged"] == true);
+    CHECK(j["shape_rmse_m"]["final"].get<double>() < 0.005);
+  }
+}
+
+TEST_CASE("pose-replay with a vanishing gain does not converge (negative control)", "[slow][controller]") {
+  const nlohmann::json j = sb::bench::testing::RunShipped(
+      "T2.1", Ci({"controller.name=pose-replay", "controller.options.gain=1e-6", "stop.duration=3"}), "pose-replay-0");
+  INFO(j.dump(2));
+  CHECK(j["status"] != "converged");
+}
+
+TEST_CASE("adaptive converges on T2.1 and T3.1 over three seeds (ci settings)", "[slow][controller]") {
+  for (const char* task : {"T2.1", "T3.1"})
+    for (int seed : {1, 2, 3}) {
+      const nlohmann::json j = sb::bench::testing::RunShipped(
+          task, Ci({"controller.name=adaptive", fmt::format("seed={}", seed)}), fmt::format("adaptive-{}", seed));
+      INFO(task << " seed " << seed << ": " << j.dump(2));
+      CHECK(j["status"] == "converged");
+      CHECK(j["privileged"] == false);
+    }
+}
