@@ -11,8 +11,12 @@ project(softbench VERSION 0.1.0 LANGUAGES C CXX)
 #   softbench::lattice     lattice model + ARAP core              -> common      (never engine)
 #   softbench::tracking    the paper's tracking pipeline          -> lattice     (never engine)
 #   softbench::servo       Jacobians, control law, planner        -> lattice     (never engine)
+#   softbench::controller_api  the Controller interface           -> common      (header only)
+#   softbench::arap        the paper's controller behind it       -> tracking, servo
+#   softbench::baselines   pose-replay, adaptive                  -> tracking, servo
 #   softbench::bench       episodes, scenarios, metrics, results  -> everything
 #   softbench              the CLI executable                     -> bench
+#   python/                the `softbench` Python package and the `python` controller (pybind11)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -45,6 +49,12 @@ endif()
 add_subdirectory(engine)
 add_subdirectory(controller)
 add_subdirectory(bench)
+# The Python API (python/): skips itself with a message without pybind11 / python3-dev.
+add_subdirectory(python)
+if(TARGET softbench_python_embed)
+  target_link_libraries(softbench_bench PUBLIC softbench_python_embed)
+  target_compile_definitions(softbench_bench PRIVATE SOFTBENCH_HAVE_PYTHON=1)
+endif()
 
 if(SOFTBENCH_BUILD_TESTS)
   enable_testing()

@@ -19,6 +19,7 @@ PACKAGES=(
   libfmt-dev
   libstb-dev
   python3-matplotlib
+  pybind11-dev python3-pybind11 python3-dev python3-numpy   # the Python API (python/): module + embedded controllers
   clang-14 libclang-rt-14-dev          # libFuzzer + ASan/UBSan runtimes: scripts/test.sh runs fuzz/ (scripts/fuzz.sh)
 )
 
