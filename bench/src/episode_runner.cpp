@@ -61,10 +61,7 @@ EpisodeRunner::EpisodeRunner(const Scenario& s, std::string dir, EpisodeOptions 
       steps_(static_cast<int>(s.grippers.size())),
       summary_(EmptySummary(s)) {}
 
-std::string EpisodeRunner::Who() const {
-  return ctrl_name_ == "python" ? fmt::format("controller 'python' ({} in {})", s_.controller.class_name, s_.controller.script)
-                                : fmt::format("controller '{}'", ctrl_name_);
-}
+std::string EpisodeRunner::Who() const { return fmt::format("controller '{}'", ctrl_name_); }
 
 // Every call into a controller: its exceptions become status `error` naming it.
 template <class F>
@@ -74,7 +71,12 @@ auto EpisodeRunner::Call(F&& f) -> decltype(f()) {
   } catch (const EpisodeError&) {
     throw;
   } catch (const std::exception& e) {
-    throw EpisodeError("error", fmt::format("{}: {}", Who(), e.what()));
+    // The first line goes to summary.json; the rest (e.g. a Python traceback) to stderr,
+    // which is the episode's log.txt in suites and sweeps.
+    const std::string w = e.what();
+    const size_t nl = w.find('\n');
+    if (nl != std::string::npos) std::cerr << Who() << ": " << w << "\n";
+    throw EpisodeError("error", fmt::format("{}: {}", Who(), w.substr(0, nl)));
   }
 }
 
@@ -293,6 +295,7 @@ void EpisodeRunner::InitialPhase() {
 void EpisodeRunner::ServoStart() {
   if (ctrl_) Call([&] { ctrl_->OnServoStart(); });
   in_servo_ = true;
+  phase_time_ = 0;
   if (eo_.figures) fig_.initial = Snapshot();
   max_steps_ = s_.MaxServoSteps();
   t_servo0_ = time_;
@@ -394,6 +397,8 @@ bool EpisodeRunner::ServoFrame(const std::vector<Twist>* external) {
   ++servo_steps_;
   return true;
 }
+
+double EpisodeRunner::LastShapeRmse() const { return have_star_ ? Rms(truth_, truth_star_, &region_points_) : NAN; }
 
 void EpisodeRunner::Probe() {
   const auto* a = dynamic_cast<const arap::ArapController*>(ctrl_.get());

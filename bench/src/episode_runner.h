@@ -48,7 +48,8 @@ class EpisodeRunner {
   const ctrl::EpisodeInfo& Info() const { return info_; }
   /// The last frame's observation data (cloud, depth image, gripper poses, time, phase).
   const ctrl::Observation& LastObservation() const { return last_obs_; }
-  double LastShapeRmse() const { return last_shape_; }
+  /// The true shape RMSE after the last frame [m] (NaN before the desired shape).
+  double LastShapeRmse() const;
 
  private:
   using Clock = std::chrono::steady_clock;

@@ -34,6 +34,11 @@ set_tests_properties(bench_figures_timeout PROPERTIES LABELS quick ENVIRONMENT "
 # The bench's "sim" Jacobian (needs the engine and controller; private header in bench/src).
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
   softbench_add_test(test_sim_jacobian SOURCES test_sim_jacobian.cpp LIBS softbench::bench)
+  # The Controller interface on short real episodes: order, inputs, containment, scoring, Env.
+  softbench_add_test(test_controller_contract SOURCES test_controller_contract.cpp LIBS softbench::bench)
+  target_compile_definitions(test_controller_contract PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+  softbench_add_test(test_baseline_controllers SOURCES test_baseline_controllers.cpp LIBS softbench::bench)
+  target_compile_definitions(test_baseline_controllers PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
   target_include_directories(test_sim_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
   # `softbench jacobians` end to end: jacobians.json keys, no NaN, exact ≈ numeric, paper farther.
   add_test(NAME bench_jacobians_smoke
