@@ -2,6 +2,7 @@
 // crash-isolated, temp folder + rename, --resume, SIGINT/SIGTERM), then the summary table and gates.
 #include "softbench/bench/suite.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -165,6 +166,43 @@ std::string CheckGateCriteria(const GateSpec& g, const json& summary) {
 }
 }  // namespace
 
+// With several controllers: one row per scenario (and seed), one column per controller, each
+// cell "status, final true RMSE, time to the sustained threshold, total FPS".
+static std::string ControllerTable(const std::vector<json>& summaries) {
+  std::vector<std::string> ctrls, rows;
+  std::map<std::pair<std::string, std::string>, std::string> cell;
+  for (const json& s : summaries) {
+    const std::string c = s.value("controller", std::string("arap"));
+    const std::string r = fmt::format("{} (seed {})", s.value("scenario", std::string("?")), s.value("seed", 0u));
+    if (std::find(ctrls.begin(), ctrls.end(), c) == ctrls.end()) ctrls.push_back(c);
+    if (std::find(rows.begin(), rows.end(), r) == rows.end()) rows.push_back(r);
+    const std::string st = s.value("status", std::string("error"));
+    cell[{r, c}] = fmt::format("{} {} mm{}, {} fps", st == "converged" ? "✓" : "✗ " + st, Mm(NumOr(s, "shape_rmse_m", "final")),
+                               st == "converged" ? fmt::format(" at {} s", Fixed(NumOr(s, "time_to_converged_s"), 1)) : "",
+                               Fixed(NumOr(s, "fps", "total"), 0));
+  }
+  if (ctrls.size() < 2) return "";
+  std::string md = "\n## Controllers\n\nStatus, final true shape RMSE, servo time to the sustained threshold, "
+                   "track + servo FPS.\n\n| task |";
+  for (const auto& c : ctrls) md += " " + c + " |";
+  md += "\n|---|";
+  for (size_t i = 0; i < ctrls.size(); ++i) md += "---|";
+  md += "\n";
+  for (const auto& r : rows) {
+    md += "| " + r + " |";
+    for (const auto& c : ctrls) md += " " + (cell.count({r, c}) ? cell[{r, c}] : std::string("–")) + " |";
+    md += "\n";
+  }
+  md += "| converged |";
+  for (const auto& c : ctrls) {
+    int n = 0, total = 0;
+    for (const json& s : summaries)
+      if (s.value("controller", std::string("arap")) == c) ++total, n += s.value("status", std::string()) == "converged";
+    md += fmt::format(" {} of {} |", n, total);
+  }
+  return md + "\n";
+}
+
 bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, const std::vector<json>& summaries,
                        const std::vector<std::string>& fails) {
   std::ostringstream md;
@@ -217,6 +255,7 @@ bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, co
   }
   md << fmt::format("\nGates: {} ({} of {} passed)\n", all ? "**passed**" : "**FAILED**",
                     summaries.size() - failures.size(), summaries.size());
+  md << ControllerTable(summaries);
   WriteFileAtomic(out + "/summary.md", md.str());
   csv.Write(out + "/summary.csv");
   json j = {{"suite", suite_name},
