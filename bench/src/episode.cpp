@@ -316,6 +316,8 @@ class Runner {
   void Frame(const std::vector<Twist>& twists, Row* row) {
     // The servo loop checks the cap itself (to keep its summary); other phases end here.
     if (!in_servo_ && TimedOut()) throw EpisodeError("timeout", TimeoutMessage());
+    if (eo_.interrupted && eo_.interrupted())
+      throw EpisodeError("interrupted", fmt::format("interrupted at t = {:.2f} s (simulated)", time_));
     auto t = Clock::now();
     world_->SetAllGripperTwists(twists);
     sim::StepResult sr = s_.sim.mode == "quasi_static" ? world_->Command(twists, frame_dt_) : world_->Advance(frame_dt_);
@@ -378,6 +380,7 @@ class Runner {
       row->lattice_rmse = servo::LatticeRmse(tracker_->LatticeShape(), *s_star_, servoed_);
       row->shape_rmse = Rms(truth_, truth_star_, &region_points_);
     }
+    if (eo_.on_frame) eo_.on_frame({row->phase, static_cast<int>(frame_), time_, row->shape_rmse});
   }
 
   void Hold(double seconds, const std::string& phase) {

@@ -4,6 +4,7 @@
 /// Writes into out_dir: scenario.resolved.yaml, meta.json, steps.csv, summary.json (and plots,
 /// and the shape figures desired.png / initial.png / final.png, see figures.h).
 #include <nlohmann/json.hpp>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -52,7 +53,18 @@ using ServoProbe = std::function<void(const ServoProbeContext&)>;
 ///  tracking_lost: the camera saw nothing of the object / the tracker failed;
 ///  timeout: the wall-time cap EpisodeOptions::max_wall_seconds was exceeded (checked once per
 ///           frame, any phase); steps.csv holds the frames run so far and summary.json is written.
+///  interrupted: EpisodeOptions::interrupted returned true (e.g. Ctrl-C on `softbench run`);
+///           checked once per frame, any phase; steps.csv holds the frames run so far.
 ///  error: the episode could not run (the message says why).
+
+/// What EpisodeOptions::on_frame sees after every frame (any phase).
+struct FrameProgress {
+  std::string phase;          ///< steps.csv `phase`
+  int frame = 0;              ///< frames run so far in the episode (1 = first)
+  double time = 0;            ///< simulated time since the episode started [s]
+  double shape_rmse_m = NAN;  ///< true shape RMSE (NaN before the desired shape is recorded)
+};
+
 struct EpisodeOptions {
   bool plots = true;    ///< call scripts/plot_episode.py (skipped with a warning if unavailable)
   bool verbose = false; ///< one line per servo frame on stderr
@@ -67,6 +79,11 @@ struct EpisodeOptions {
   /// linear objects (object.kind rope / string), >= 1; other kinds use the paper's 1. Default 3:
   /// one round lets the tracked rope slide along its axis (see episode.cpp); 1 is the ablation.
   int linear_correspondence_rounds = 3;
+  /// Polled once per frame in every phase; true ends the episode with status "interrupted"
+  /// (partial steps.csv kept, summary.json written). Empty = never.
+  std::function<bool()> interrupted;
+  /// Called after every frame (progress display). Empty = none.
+  std::function<void(const FrameProgress&)> on_frame;
 };
 
 /// Never throws for numerical outcomes (they become the status); throws std::invalid_argument
