@@ -73,13 +73,11 @@ Provenance CollectProvenance() {
   const std::string src = SOFTBENCH_SOURCE_DIR;
   p.build_git_sha = SOFTBENCH_BUILD_GIT_SHA;
   p.build_git_dirty = SOFTBENCH_BUILD_GIT_DIRTY;
-  p.git_sha = Capture(fmt::format("git -C '{}' rev-parse HEAD 2>/dev/null", src));
-  if (p.git_sha.empty()) {
-    p.git_sha = p.build_git_sha;
-    p.git_dirty = p.build_git_dirty;
-  } else {
-    p.git_dirty = !Capture(fmt::format("git -C '{}' status --porcelain --untracked-files=no 2>/dev/null", src)).empty();
-  }
+  // Results describe the binary that produced them: the checkout's HEAD at run time may hold
+  // later commits than the build (a stale binary), so it is recorded separately.
+  p.git_sha = p.build_git_sha;
+  p.git_dirty = p.build_git_dirty;
+  p.source_head_sha = Capture(fmt::format("git -C '{}' rev-parse HEAD 2>/dev/null", src));
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);
   p.host = host;
@@ -100,9 +98,21 @@ Provenance CollectProvenance() {
 nlohmann::json ToJson(const Provenance& p) {
   return {{"softbench_version", p.softbench_version}, {"git_sha", p.git_sha},   {"git_dirty", p.git_dirty},
           {"build_git_sha", p.build_git_sha},         {"build_git_dirty", p.build_git_dirty},
+          {"source_head_sha", p.source_head_sha},
           {"host", p.host},                           {"cpu_model", p.cpu_model}, {"cpu_count", p.cpu_count},
           {"compiler", p.compiler},                   {"build_type", p.build_type},
           {"start_time_utc", p.start_time_utc}};
+}
+
+std::string VersionString() {
+  std::string compiler;
+#if defined(__clang__)
+  compiler = fmt::format("Clang {}.{}.{}", __clang_major__, __clang_minor__, __clang_patchlevel__);
+#elif defined(__GNUC__)
+  compiler = fmt::format("GNU {}.{}.{}", __GNUC__, __GNUC_MINOR__, __GNUC_PATCHLEVEL__);
+#endif
+  return fmt::format("softbench {} (git {}{}, {}, {})", SOFTBENCH_VERSION, SOFTBENCH_BUILD_GIT_SHA,
+                     SOFTBENCH_BUILD_GIT_DIRTY ? ", dirty build" : "", SOFTBENCH_BUILD_TYPE, compiler);
 }
 
 }  // namespace sb::bench

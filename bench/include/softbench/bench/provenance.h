@@ -7,10 +7,13 @@ namespace sb::bench {
 
 struct Provenance {
   std::string softbench_version;  ///< project version from CMake
-  std::string git_sha;            ///< source tree HEAD at run time (the build's sha if git is unavailable)
-  bool git_dirty = false;         ///< uncommitted changes in the source tree at run time
+  std::string git_sha;            ///< the commit the binary was BUILT from (= build_git_sha)
+  bool git_dirty = false;         ///< the build compiled uncommitted changes (= build_git_dirty)
   std::string build_git_sha;      ///< HEAD when the binary was built ("unknown" outside git)
   bool build_git_dirty = false;   ///< the build compiled uncommitted changes
+  /// The source checkout's HEAD when the run started ("" when git is unavailable): differs
+  /// from git_sha when commits were made after the build (then the binary is stale).
+  std::string source_head_sha;
   std::string host;               ///< hostname
   std::string cpu_model;          ///< /proc/cpuinfo "model name"
   int cpu_count = 0;              ///< hardware threads
@@ -22,6 +25,8 @@ struct Provenance {
 /// Collects the provenance now (runs `git` in the source directory; cheap, once per run).
 Provenance CollectProvenance();
 nlohmann::json ToJson(const Provenance& p);
+/// `softbench --version`: "softbench <version> (git <build sha>[, dirty build], <build type>, <compiler>)".
+std::string VersionString();
 /// UTC now as ISO 8601.
 std::string UtcNowIso();
 /// Directory holding assets/ (the source tree, baked at configure time; overridable with the
