@@ -57,6 +57,8 @@ std::string Resolve(const std::string& s, const std::vector<CatalogueEntry>& all
 
 std::vector<CatalogueEntry> ListScenarios() { return List("scenarios"); }
 std::vector<CatalogueEntry> ListSuites() { return List("suites"); }
+std::vector<CatalogueEntry> ListSweeps() { return List("sweeps"); }
+std::vector<CatalogueEntry> ListJacobianStudies() { return List("jacobians"); }
 std::string ResolveScenarioPath(const std::string& s) { return Resolve(s, List("scenarios", false), "scenario"); }
 std::string ResolveSuitePath(const std::string& s) { return Resolve(s, List("suites", false), "suite"); }
 

@@ -1,35 +1,166 @@
 #include "softbench/bench/commands.h"
 
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <iostream>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/episode.h"
+#include "softbench/bench/process_pool.h"
 #include "softbench/bench/scenario.h"
 
 namespace sb::bench {
 
 namespace {
+namespace fs = std::filesystem;
+
 std::vector<Override> ParseOverrides(const std::vector<std::string>& set) {
   std::vector<Override> out;
   for (const auto& s : set) out.push_back(ParseOverride(s));
   return out;
 }
+
+// "FILE: rest" -> "rest" (messages of LoadScenario start with the file they were read from).
+std::string WithoutPrefix(const std::string& msg, const std::string& file) {
+  const std::string p = file + ": ";
+  return msg.rfind(p, 0) == 0 ? msg.substr(p.size()) : msg;
+}
+
+// The files `softbench run` writes into its folder (log.txt is the suite's, written by the
+// parent before the episode starts, so it does not count as an earlier run).
+const std::vector<std::string> kRunFiles = {"scenario.resolved.yaml", "meta.json", "steps.csv", "summary.json",
+                                            "rmse.png", "desired.png", "initial.png", "final.png"};
+
+std::string MmText(double v) { return std::isfinite(v) ? fmt::format("{:.1f} mm", v * 1e3) : "- mm"; }
+
+// Progress of one episode on stderr: on a terminal one self-overwriting line (phase, frame,
+// simulated time, true RMSE); otherwise (log files, pipes) one line per finished phase.
+class Progress {
+ public:
+  explicit Progress(bool tty) : tty_(tty) {}
+  void Frame(const FrameProgress& f) {
+    if (f.phase != phase_) {
+      EndPhase();
+      phase_ = f.phase, first_frame_ = f.frame, first_time_ = last_time_ < 0 ? 0 : last_time_;
+    }
+    last_frame_ = f.frame, last_time_ = f.time, last_rmse_ = f.shape_rmse_m;
+    if (!tty_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_draw_ < std::chrono::milliseconds(100)) return;
+    last_draw_ = now;
+    std::cerr << fmt::format("\r  {:<15} frame {:>5}  t {:7.2f} s  true RMSE {:>9}\x1b[K", phase_, f.frame, f.time,
+                             MmText(f.shape_rmse_m))
+              << std::flush;
+  }
+  void EndPhase() {
+    if (phase_.empty()) return;
+    const std::string line = fmt::format("  {:<15} frames {:>5}-{:<5} t {:7.2f} -> {:7.2f} s  true RMSE {}", phase_,
+                                         first_frame_, last_frame_, first_time_, last_time_, MmText(last_rmse_));
+    std::cerr << (tty_ ? "\r" + line + "\x1b[K\n" : line + "\n") << std::flush;
+    phase_.clear();
+  }
+
+ private:
+  bool tty_;
+  std::string phase_;
+  int first_frame_ = 0, last_frame_ = 0;
+  double first_time_ = 0, last_time_ = -1, last_rmse_ = NAN;
+  std::chrono::steady_clock::time_point last_draw_{};
+};
+
+// Engine-side field names (sim::ObjectSpec) in messages -> the scenario keys a user writes.
+std::string PublicKeyNames(std::string msg) {
+  static const std::vector<std::pair<std::string, std::string>> kMap = {
+      {"object.nodes.x", "object.resolution[0]"},   {"object.nodes.y", "object.resolution[1]"},
+      {"object.nodes.z", "object.resolution[2]"},   {"object.size.x", "object.size[0]"},
+      {"object.size.y", "object.size[1]"},          {"object.size.z", "object.size[2]"},
+      {"object.material.youngs_modulus", "object.stiffness.youngs_modulus"},
+      {"object.material.poisson_ratio", "object.stiffness.poisson"},
+      {"object.material.stretch_stiffness", "object.stiffness.stretch"},
+      {"object.material.bend_stiffness", "object.stiffness.bending"},
+      {"object.material.total_mass", "object.mass"},
+      {"object.material.density", "object.density"},
+      {"object.material.mass_damping", "object.mass_damping"}};
+  for (const auto& [from, to] : kMap)
+    for (size_t p = msg.find(from); p != std::string::npos; p = msg.find(from, p + to.size()))
+      msg.replace(p, from.size(), to);
+  // Engine messages without the "object." prefix (ObjectSpec::Validate("spec")).
+  for (const auto& [from, to] : kMap) {
+    const std::string f = "spec" + from.substr(6);
+    for (size_t p = msg.find(f); p != std::string::npos; p = msg.find(f, p + to.size())) msg.replace(p, f.size(), to);
+  }
+  return msg;
+}
+
 }  // namespace
+
+Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides) {
+  std::vector<Override> all;
+  for (const auto& o : overrides) all.push_back(ParseOverride(o.text));
+  try {
+    return LoadScenario(path, all);
+  } catch (const std::invalid_argument& whole) {
+    // The file alone fails: its own error. Otherwise name the first override that breaks it.
+    LoadScenario(path, {});
+    std::vector<Override> prefix;
+    for (size_t i = 0; i < overrides.size(); ++i) {
+      prefix.push_back(all[i]);
+      try {
+        LoadScenario(path, prefix);
+      } catch (const std::invalid_argument& e) {
+        std::string rest = WithoutPrefix(e.what(), path);
+        const std::string self = "--set " + all[i].path + "=" + all[i].value + ": ";
+        if (rest.rfind(self, 0) == 0) rest = rest.substr(self.size());
+        throw std::invalid_argument(
+            fmt::format("{} {}: {} (scenario {})", overrides[i].source, overrides[i].text, rest, path));
+      }
+    }
+    throw;
+  }
+}
 
 int RunCommand(const RunCommandOptions& o) {
   const std::string path = ResolveScenarioPath(o.scenario);
-  std::vector<Override> ov = ParseOverrides(o.set);
-  if (o.seed >= 0) ov.push_back({"seed", std::to_string(o.seed)});
-  const Scenario s = LoadScenario(path, ov);
+  std::vector<SourcedOverride> ov;
+  for (const auto& s : o.set) ov.push_back({s, "--set"});
+  if (o.seed >= 0) ov.push_back({"seed=" + std::to_string(o.seed), "--seed"});
+  const Scenario s = LoadScenarioWithSources(path, ov);
   const std::string out = o.out_dir.empty() ? "results/" + s.name : o.out_dir;
+  // Never leave an earlier run's files (figures, steps) beside this run's summary.
+  std::vector<std::string> old;
+  std::error_code ec;
+  for (const auto& f : kRunFiles)
+    if (fs::exists(fs::path(out) / f, ec)) old.push_back(f);
+  if (!old.empty() && !o.force) {
+    std::string list;
+    for (const auto& f : old) list += (list.empty() ? "" : ", ") + f;
+    throw std::invalid_argument(fmt::format("--out {}: holds an earlier run ({}); pass --force to replace it, or "
+                                            "choose another folder", out, list));
+  }
+  for (const auto& f : old) fs::remove(fs::path(out) / f, ec);
+
   EpisodeOptions eo;
   eo.plots = o.plots;
   eo.verbose = o.verbose;
   eo.figures = o.figures;
   eo.max_wall_seconds = o.timeout;
-  const nlohmann::json summary = RunEpisode(s, out, eo);
+  Progress progress(o.progress_tty.value_or(::isatty(2) == 1));
+  if (o.progress) eo.on_frame = [&progress](const FrameProgress& f) { progress.Frame(f); };
+  StopSignals signals(/*second_kills=*/true);
+  eo.interrupted = [] { return StopSignals::Caught() != 0; };
+  nlohmann::json summary;
+  try {
+    summary = RunEpisode(s, out, eo);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", path, PublicKeyNames(e.what())));
+  }
+  progress.EndPhase();
   const std::string status = summary.value("status", std::string("error"));
   auto mm = [](const nlohmann::json& j) { return j.is_number() ? fmt::format("{:.2f}", j.get<double>() * 1e3) : "–"; };
   std::cout << fmt::format("{} seed {}: {} after {} steps; lattice RMSE {} → {} mm, true RMSE {} → {} mm; {}\n", s.name,
@@ -37,17 +168,29 @@ int RunCommand(const RunCommandOptions& o) {
                            mm(summary["lattice_rmse_m"]["final"]), mm(summary["shape_rmse_m"]["initial"]),
                            mm(summary["shape_rmse_m"]["final"]), out);
   if (!summary.value("message", std::string()).empty()) std::cout << "  " << summary["message"].get<std::string>() << "\n";
+  if (StopSignals::Caught()) return 128 + StopSignals::Caught();
   return status == "converged" ? 0 : 3;
 }
 
 int ListCommand() {
-  std::cout << "Scenarios (assets/scenarios):\n";
-  for (const auto& c : ListScenarios()) std::cout << fmt::format("  {:<10} {}\n", c.name, c.description);
-  std::cout << "Suites (assets/suites):\n";
-  for (const auto& c : ListSuites()) std::cout << fmt::format("  {:<10} {}\n", c.name, c.description);
-  std::cout << "Demos:\n  sag        stiffness-vs-sag table of every object (engine sag study)\n";
-  std::cout << (EpisodesAvailable() ? "episode runner: built\n"
-                                    : "episode runner: NOT built (needs softbench::sim, render, tracking, servo)\n");
+  struct Section {
+    std::string title;
+    std::vector<CatalogueEntry> entries;
+  };
+  // One section per kind of shipped file; append new kinds here.
+  const std::vector<Section> sections = {
+      {"Scenarios (assets/scenarios, `softbench run NAME`)", ListScenarios()},
+      {"Suites (assets/suites, `softbench suite NAME`)", ListSuites()},
+      {"Sweeps (assets/sweeps, `softbench sweep NAME`)", ListSweeps()},
+      {"Jacobian studies (`softbench jacobians assets/jacobians/NAME.yaml`)", ListJacobianStudies()},
+      {"Demos (`softbench demo NAME`)", {{"sag", "", "stiffness-vs-sag table of every object (engine sag study)"}}},
+  };
+  for (const auto& sec : sections) {
+    std::cout << sec.title << ":\n";
+    size_t w = 10;
+    for (const auto& c : sec.entries) w = std::max(w, c.name.size());
+    for (const auto& c : sec.entries) std::cout << fmt::format("  {:<{}} {}\n", c.name, w, c.description);
+  }
   return 0;
 }
 

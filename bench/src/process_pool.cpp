@@ -27,29 +27,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-volatile std::sig_atomic_t g_signal = 0;
-extern "C" void OnStopSignal(int sig) { g_signal = sig; }
-
-// Installs the stop handlers for the lifetime of the pool and restores the old ones after.
-class StopSignals {
- public:
-  StopSignals() {
-    g_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = OnStopSignal;
-    sigemptyset(&sa.sa_mask);
-    ::sigaction(SIGINT, &sa, &old_int_);
-    ::sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~StopSignals() {
-    ::sigaction(SIGINT, &old_int_, nullptr);
-    ::sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 std::string SelfExe() {
   std::error_code ec;
   const auto p = fs::read_symlink("/proc/self/exe", ec);
@@ -86,6 +63,7 @@ pid_t Spawn(const CellJob& j, const std::string& tmp, bool plots, bool figures, 
   std::error_code ec;
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp, ec);
+  if (!j.requested_yaml.empty()) WriteFileAtomic(tmp + "/" + kRequestedScenarioFile, j.requested_yaml);
   const std::string log = tmp + "/log.txt";
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
@@ -125,6 +103,8 @@ json CollectSummary(const CellJob& j, const Running& r, int wstatus, double time
   json sum = EmptySummary(s);
   if (r.timed_out)
     sum["message"] = fmt::format("episode overran its {} s wall-time cap by the grace period and was killed (see log.txt)", timeout);
+  else if (WIFEXITED(wstatus) && (WEXITSTATUS(wstatus) == 128 + SIGINT || WEXITSTATUS(wstatus) == 128 + SIGTERM))
+    sum["message"] = fmt::format("episode process interrupted by signal {} (see log.txt)", WEXITSTATUS(wstatus) - 128);
   else if (WIFSIGNALED(wstatus))
     sum["message"] = fmt::format("episode process killed by signal {} (see log.txt)", WTERMSIG(wstatus));
   else
@@ -146,6 +126,26 @@ void Publish(const std::string& tmp, const std::string& final_dir) {
 }
 
 }  // namespace
+
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void OnStopSignal(int sig) { g_signal = sig; }
+}  // namespace
+
+StopSignals::StopSignals(bool second_kills) {
+  g_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sa.sa_flags = second_kills ? SA_RESETHAND : 0;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, &old_int_);
+  ::sigaction(SIGTERM, &sa, &old_term_);
+}
+StopSignals::~StopSignals() {
+  ::sigaction(SIGINT, &old_int_, nullptr);
+  ::sigaction(SIGTERM, &old_term_, nullptr);
+}
+int StopSignals::Caught() { return g_signal; }
 
 std::string FormatDuration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
@@ -223,7 +223,10 @@ CellPoolResult RunCells(const std::vector<CellJob>& jobs, const CellPoolOptions&
       const Running r = *it;
       running.erase(it);
       // A child killed by SIGINT/SIGTERM was interrupted with us (Ctrl-C hits the process group).
-      const bool interrupted = WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM);
+      // `softbench run` catches them and exits 128 + signal after writing an "interrupted" summary.
+      const bool interrupted =
+          (WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGINT || WTERMSIG(wstatus) == SIGTERM)) ||
+          (WIFEXITED(wstatus) && (WEXITSTATUS(wstatus) == 128 + SIGINT || WEXITSTATUS(wstatus) == 128 + SIGTERM));
       // Our own handler may not have run yet when the child's death is seen: give it a moment,
       // so that an interrupted cell is never recorded as a finished "error" cell.
       if (interrupted && !g_signal) std::this_thread::sleep_for(std::chrono::milliseconds(200));

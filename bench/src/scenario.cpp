@@ -2,6 +2,7 @@
 // and writer in yaml_archive.h both walk it.
 #include "softbench/bench/scenario.h"
 
+#include <cctype>
 #include <fstream>
 #include <sstream>
 
@@ -306,7 +307,16 @@ Override ParseOverride(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw std::invalid_argument("--set " + text + ": expected key.path=value");
-  return {text.substr(0, eq), text.substr(eq + 1)};
+  const std::string path = text.substr(0, eq);
+  // Every component named: "servo..gain" or ".servo.gain" must not silently mean servo.gain.
+  bool empty_part = path.front() == '.' || path.back() == '.' || path.find("..") != std::string::npos ||
+                    path.find(".[") != std::string::npos || path.find("[]") != std::string::npos;
+  for (char c : path) empty_part = empty_part || std::isspace(static_cast<unsigned char>(c));
+  if (empty_part)
+    throw std::invalid_argument(fmt::format("--set {}: key path '{}' has an empty or blank component; expected "
+                                            "names joined by '.' (indices as [i]), e.g. servo.gain=0.5",
+                                            text, path));
+  return {path, text.substr(eq + 1)};
 }
 
 int Scenario::MaxServoSteps() const {

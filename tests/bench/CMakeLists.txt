@@ -92,3 +92,17 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   softbench_add_test(test_large_rotation SOURCES test_large_rotation.cpp LIBS softbench::bench)
   target_compile_definitions(test_large_rotation PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 endif()
+
+# A strict command line: bad option values are usage errors naming option and value (exit 2),
+# --version prints the build's sha, `list` lists every kind of shipped file.
+add_test(NAME bench_cli_strict
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench>
+                 -DBUILD_INFO=${CMAKE_BINARY_DIR}/generated/build_info.h -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_strict.cmake)
+set_tests_properties(bench_cli_strict PROPERTIES LABELS quick)
+
+# `softbench run` for a user: progress per phase, refusal / --force of an earlier run's folder,
+# SIGINT -> status interrupted with the partial files; meta.json's build sha.
+add_test(NAME bench_run_ux
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_ux
+                 -DBUILD_INFO=${CMAKE_BINARY_DIR}/generated/build_info.h -P ${CMAKE_CURRENT_SOURCE_DIR}/run_ux.cmake)
+set_tests_properties(bench_run_ux PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")

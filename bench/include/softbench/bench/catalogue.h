@@ -1,5 +1,5 @@
 #pragma once
-/// The shipped scenarios and suites (assets/scenarios/*.yaml, assets/suites/*.yaml).
+/// The shipped scenarios, suites, sweeps and Jacobian studies (assets/<kind>/*.yaml).
 #include <string>
 #include <vector>
 
@@ -13,6 +13,8 @@ struct CatalogueEntry {
 
 std::vector<CatalogueEntry> ListScenarios();  ///< sorted by name
 std::vector<CatalogueEntry> ListSuites();
+std::vector<CatalogueEntry> ListSweeps();           ///< assets/sweeps
+std::vector<CatalogueEntry> ListJacobianStudies();  ///< assets/jacobians
 
 /// A scenario given as a path, or a shipped name ("T1.1"). Throws std::invalid_argument
 /// with a did-you-mean when neither exists.

@@ -1,8 +1,11 @@
 #pragma once
 /// The CLI's subcommands as library functions (main.cpp only parses arguments).
 /// Each returns the process exit code; bad input throws std::invalid_argument (main prints it, exit 2).
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "softbench/bench/scenario.h"
 
 namespace sb::bench {
 
@@ -15,11 +18,26 @@ struct RunCommandOptions {
   bool verbose = false;
   bool figures = true;             ///< desired/initial/final.png (EpisodeOptions::figures)
   double timeout = 0;              ///< wall-time cap [s], 0 = none (EpisodeOptions::max_wall_seconds)
+  bool force = false;              ///< replace an earlier run's files in out_dir (else: refuse, exit 2)
+  bool progress = true;            ///< progress on stderr (phase, frame, true RMSE)
+  std::optional<bool> progress_tty;  ///< one refreshed line (true) or one line per phase; default isatty(2)
 };
-/// 0 when the episode converged, 3 for any other status (the results are written either way).
+/// 0 when the episode converged, 3 for any other status (the results are written either way),
+/// 128 + signal after SIGINT/SIGTERM (status interrupted: partial steps.csv and summary.json kept).
+/// Throws std::invalid_argument when out_dir holds an earlier run and `force` is not set.
 int RunCommand(const RunCommandOptions& o);
 
-/// Prints the shipped scenarios and suites.
+/// One scenario override and where it came from, for messages ("--set", "ci.yaml: episodes[2].set").
+struct SourcedOverride {
+  std::string text;    ///< "key.path=value"
+  std::string source;
+};
+/// LoadScenario with the overrides in order; when they make it fail (and the file alone loads),
+/// the message names the first failing override and its source instead of the file:
+/// "--set servo.gain=-1: servo.gain = -1: must be > 0 (scenario FILE)".
+Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides);
+
+/// Prints the shipped scenarios, suites, sweeps, Jacobian studies and demos.
 int ListCommand();
 
 /// Loads (with overrides) and prints the resolved scenario YAML without running it.

@@ -10,6 +10,8 @@
 /// SIGINT/SIGTERM: no new cells start, the cells in flight are killed and their temp folders
 /// removed, and RunCells returns with `signal` set (the caller writes its tables and exits
 /// 128 + signal).
+#include <signal.h>
+
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -23,7 +25,11 @@ struct CellJob {
   std::string scenario_path;
   unsigned seed = 1;
   std::vector<std::string> set;   ///< "key=value" overrides, in order
+  /// The scenario as the caller resolved it (YAML); when non-empty it is written into the cell
+  /// folder as kRequestedScenarioFile before the episode starts (`suite --resume` compares it).
+  std::string requested_yaml;
 };
+inline constexpr const char* kRequestedScenarioFile = "scenario.requested.yaml";
 
 struct CellPoolOptions {
   std::string out_dir;
@@ -53,6 +59,22 @@ bool CellFinished(const std::string& out_dir, const std::string& id);
 
 /// Removes DIR/<id>.tmp-* folders for the given ids (left by a killed run). Returns how many.
 size_t RemoveStaleCellTemps(const std::string& out_dir, const std::vector<std::string>& ids);
+
+/// Records SIGINT/SIGTERM instead of dying, for its lifetime (the previous handlers come back
+/// after). `second_kills`: the first signal is recorded, a second one has the default effect.
+/// One at a time per process (the pool and `softbench run` each install one).
+class StopSignals {
+ public:
+  explicit StopSignals(bool second_kills = false);
+  ~StopSignals();
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  /// The signal caught since construction, 0 if none (async-signal-safe to poll).
+  static int Caught();
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
 
 /// "1m05s" / "42s" ("?" if not finite).
 std::string FormatDuration(double seconds);
