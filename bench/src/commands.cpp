@@ -158,7 +158,16 @@ int RunCommand(const RunCommandOptions& o) {
   try {
     summary = RunEpisode(s, out, eo);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(fmt::format("{}: {}", path, PublicKeyNames(e.what())));
+    // Found by the engine (e.g. too few nodes for the object kind): the public key, and the
+    // --set that gave it, when one did.
+    const std::string msg = PublicKeyNames(e.what());
+    const std::string key = msg.substr(0, msg.find(" = "));
+    for (auto it = o.set.rbegin(); it != o.set.rend(); ++it) {
+      const std::string k = ParseOverride(*it).path;
+      if (key == k || key.rfind(k + "[", 0) == 0 || key.rfind(k + ".", 0) == 0)
+        throw std::invalid_argument(fmt::format("--set {}: {} (scenario {})", *it, msg, path));
+    }
+    throw std::invalid_argument(fmt::format("{}: {}", path, msg));
   }
   progress.EndPhase();
   const std::string status = summary.value("status", std::string("error"));

@@ -96,7 +96,7 @@ endif()
 # A strict command line: bad option values are usage errors naming option and value (exit 2),
 # --version prints the build's sha, `list` lists every kind of shipped file.
 add_test(NAME bench_cli_strict
-         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench>
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_strict
                  -DBUILD_INFO=${CMAKE_BINARY_DIR}/generated/build_info.h -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_strict.cmake)
 set_tests_properties(bench_cli_strict PROPERTIES LABELS quick)
 

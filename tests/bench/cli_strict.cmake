@@ -2,6 +2,7 @@
 # the option and the value; good values of the same options are accepted (negative controls);
 # `--version` prints the sha the binary was built from (generated/build_info.h); `list` names
 # the shipped sweeps and Jacobian studies and prints nothing but its sections.
+file(REMOVE_RECURSE ${OUT})
 file(STRINGS ${BUILD_INFO} sha_line REGEX "SOFTBENCH_BUILD_GIT_SHA")
 string(REGEX MATCH "\"([^\"]*)\"" _ "${sha_line}")
 set(build_sha "${CMAKE_MATCH_1}")
@@ -47,6 +48,9 @@ expect_error("negative timeout" "--timeout -1: expected seconds in \\[0, 1e6\\]"
 expect_error("infinite timeout" "--timeout inf" run T2.1 --timeout inf)
 expect_error("unknown subcommand" "unknown subcommand 'frobnicate'.*subcommands: run, suite" frobnicate)
 expect_error("typo subcommand" "did you mean 'sweep'" swep smoke)
+# Found by the engine, not the scenario loader: named by the public key and attributed to --set.
+expect_error("engine check via --set" "^softbench: --set object.resolution=\\[3, 5, 2\\]: object.resolution\\[0\\] = 3: must be >= 8"
+             run T3.1 --out ${OUT}/engine --set "object.resolution=[3, 5, 2]")
 # An out-of-range value must not print a type's limits (e.g. a 300-digit double).
 execute_process(COMMAND ${SOFTBENCH} run T2.1 --timeout -1 ERROR_VARIABLE err OUTPUT_QUIET)
 if(err MATCHES "[0-9]{30}")
