@@ -138,6 +138,10 @@ int main(int argc, char** argv) {
   suite_cmd->add_flag("--no-plots", suite_no_plots, "Do not call the plotting scripts");
   bool suite_no_figures = false;
   suite_cmd->add_flag("--no-figures", suite_no_figures, "Episodes write no shape PNGs");
+  suite_cmd->add_option("--shard", suite.shard,
+                        "Run shard i of N (1-based, e.g. 2/8) into a folder the shards share; a final --resume "
+                        "run writes the whole table")
+      ->check(ShardText());
   suite_cmd->add_flag("--resume", suite.resume,
                       "Skip finished episodes (folders with summary.json) run with the same resolved scenario");
 

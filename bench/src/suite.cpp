@@ -13,11 +13,13 @@
 #include <fmt/format.h>
 
 #include "softbench/bench/catalogue.h"
+#include "softbench/bench/commands.h"
 #include "softbench/bench/episode.h"
 #include "softbench/bench/process_pool.h"
 #include "softbench/bench/provenance.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
+#include "softbench/bench/sweep.h"
 #include "yaml_archive.h"
 
 namespace sb::bench {
@@ -92,6 +94,7 @@ SuiteSpec LoadSuite(const std::string& file) {
     throw std::invalid_argument(fmt::format("{}:{}:{}: malformed YAML: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
   SuiteSpec s;
+  s.file = file;
   try {
     yamlio::Reader::ReadStruct(file, root, "", s);
   } catch (const YAML::Exception& e) {  // e.g. a non-scalar map key
@@ -105,11 +108,17 @@ SuiteSpec LoadSuite(const std::string& file) {
     auto& e = s.episodes[i];
     if (e.scenario.empty()) throw std::invalid_argument(fmt::format("{}: episodes[{}].scenario is required", file, i));
     if (e.gates) check_gate(*e.gates, fmt::format("episodes[{}].gates", i));
-    // Resolve now so a typo fails before any episode runs.
+    // Resolve now so a typo fails before any episode runs: a relative path is relative to the
+    // suite file first (a suite anywhere can name its own scenarios), then to the shipped
+    // layout's assets/scenarios, then a shipped name (or a path from the working directory).
+    const fs::path here = fs::path(file).parent_path() / e.scenario;
     const fs::path rel = fs::path(file).parent_path() / ".." / "scenarios" / e.scenario;
     std::error_code ec;  // exists() throws on e.g. a name too long for a path
     try {
-      e.scenario = fs::exists(rel, ec) ? rel.lexically_normal().string() : ResolveScenarioPath(e.scenario);
+      if (fs::path(e.scenario).is_relative() && fs::is_regular_file(here, ec))
+        e.scenario = here.lexically_normal().string();
+      else
+        e.scenario = fs::is_regular_file(rel, ec) ? rel.lexically_normal().string() : ResolveScenarioPath(e.scenario);
       for (const auto& o : e.set) ParseOverride(o);
     } catch (const std::invalid_argument& x) {
       throw std::invalid_argument(fmt::format("{}: episodes[{}]: {}", file, i, x.what()));
@@ -166,7 +175,7 @@ std::string CheckGateCriteria(const GateSpec& g, const json& summary) {
 }  // namespace
 
 bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, const std::vector<json>& summaries,
-                       const std::vector<std::string>& fails) {
+                       const std::vector<std::string>& fails, const SuiteProgress& progress) {
   std::ostringstream md;
   md << "# Suite `" << suite_name << "`\n\n";
   md << "| task | seed | status | lattice RMSE [mm] init → final | true RMSE [mm] init → final | time to threshold [s] "
@@ -209,39 +218,149 @@ bool WriteSuiteSummary(const std::string& out, const std::string& suite_name, co
     csv.Add(pass ? 1 : 0);
     csv.Add(fails[i]);
   }
-  md << fmt::format("\nGates: {} ({} of {} passed)\n", all ? "**passed**" : "**FAILED**",
-                    summaries.size() - failures.size(), summaries.size());
+  // An incomplete suite (interrupted, or episodes missing) never passes, whatever its rows say.
+  const size_t planned = std::max(progress.planned, summaries.size());
+  const bool complete = summaries.size() == planned;
+  const bool passed = all && complete;
+  std::string missing;
+  for (size_t i = 0; i < progress.missing.size() && i < 10; ++i) missing += (i ? ", " : "") + progress.missing[i];
+  if (progress.missing.size() > 10) missing += fmt::format(", … ({} more)", progress.missing.size() - 10);
+  std::string head = fmt::format("Episodes: {} planned, {} finished", planned, summaries.size());
+  if (progress.resumed) head += fmt::format(" ({} from an earlier run)", progress.resumed);
+  if (!complete) head += fmt::format(", **{} missing**{}", planned - summaries.size(), missing.empty() ? "" : ": " + missing);
+  md << "\n" << head << "\n";
+  if (!complete)
+    md << fmt::format("\nGates: **INCOMPLETE** ({} of {} planned episodes finished{}; {} of the finished passed)\n",
+                      summaries.size(), planned, progress.interrupted ? ", interrupted" : "",
+                      summaries.size() - failures.size());
+  else
+    md << fmt::format("\nGates: {} ({} of {} passed)\n", all ? "**passed**" : "**FAILED**",
+                      summaries.size() - failures.size(), summaries.size());
   WriteFileAtomic(out + "/summary.md", md.str());
   csv.Write(out + "/summary.csv");
+  json missing_json = progress.missing;
   json j = {{"suite", suite_name},
             {"meta", ToJson(CollectProvenance())},
+            {"episodes_planned", planned},
+            {"episodes_finished", summaries.size()},
+            {"episodes_resumed", progress.resumed},
+            {"episodes_missing", missing_json},
+            {"complete", complete},
+            {"interrupted", progress.interrupted},
             {"episodes", summaries},
-            {"gates", {{"passed", all}, {"failures", failures}}}};
+            {"gates", {{"passed", passed}, {"failures", failures}}}};
   WriteFileAtomic(out + "/summary.json", DumpJson(j));
-  return all;
+  return passed;
 }
 
-int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& opt) {
-  std::vector<CellJob> jobs;
-  std::vector<GateSpec> gates;
-  std::vector<std::string> names;
-  for (const auto& e : suite.episodes) {
+namespace {
+
+// "a.b[0].c" -> scalar text, for every leaf of a YAML tree (in document order).
+void Flatten(const YAML::Node& n, const std::string& path, std::vector<std::pair<std::string, std::string>>* out) {
+  if (n.IsMap()) {
+    for (auto it = n.begin(); it != n.end(); ++it)
+      Flatten(it->second, path.empty() ? it->first.Scalar() : path + "." + it->first.Scalar(), out);
+  } else if (n.IsSequence()) {
+    if (n.size() == 0) out->emplace_back(path, "[]");
+    for (size_t i = 0; i < n.size(); ++i) Flatten(n[i], fmt::format("{}[{}]", path, i), out);
+  } else {
+    out->emplace_back(path, n.IsNull() ? "~" : n.Scalar());
+  }
+}
+
+// "" when equal, else the first key (in the wanted scenario's order) whose value differs.
+std::string FirstDifference(const std::string& wanted_yaml, const std::string& had_yaml) {
+  std::vector<std::pair<std::string, std::string>> a, b;
+  Flatten(YAML::Load(wanted_yaml), "", &a);
+  Flatten(YAML::Load(had_yaml), "", &b);
+  std::map<std::string, std::string> bm(b.begin(), b.end());
+  for (const auto& [k, v] : a) {
+    const auto it = bm.find(k);
+    if (it == bm.end()) return fmt::format("{} (now {}, absent in the earlier run)", k, v);
+    if (it->second != v) return fmt::format("{} (now {}, earlier {})", k, v, it->second);
+  }
+  std::map<std::string, std::string> am(a.begin(), a.end());
+  for (const auto& [k, v] : b)
+    if (!am.count(k)) return fmt::format("{} (earlier {}, absent now)", k, v);
+  return "";
+}
+
+}  // namespace
+
+bool WriteReport(const std::string& dir) { return RunPlotScript("report", dir); }
+
+std::vector<SuiteCell> PlanSuite(const SuiteSpec& suite, const std::vector<std::string>& cli_set) {
+  std::vector<SuiteCell> cells;
+  const std::string file = suite.file.empty() ? "suite " + suite.name : suite.file;
+  for (size_t ei = 0; ei < suite.episodes.size(); ++ei) {
+    const auto& e = suite.episodes[ei];
     const std::vector<unsigned>& seeds = e.seeds.empty() ? suite.seeds : e.seeds;
     std::string name = e.name.empty() ? fs::path(e.scenario).stem().string() : e.name;
     for (unsigned seed : seeds) {
-      CellJob j;
+      SuiteCell c;
+      CellJob& j = c.job;
       j.label = fmt::format("{} seed {}", name, seed);
       j.scenario_path = e.scenario;
       j.seed = seed;
       j.id = seeds.size() > 1 ? fmt::format("{}-s{}", name, seed) : name;
-      j.set = suite.set;
-      j.set.insert(j.set.end(), e.set.begin(), e.set.end());
-      j.set.insert(j.set.end(), opt.set.begin(), opt.set.end());
-      jobs.push_back(std::move(j));
-      gates.push_back(e.gates ? *e.gates : suite.gates);
-      names.push_back(name);
+      // Every episode's resolved scenario is loaded now: a bad key or value in the last row
+      // fails before the first episode runs, naming the row and where the override came from.
+      std::vector<SourcedOverride> ov;
+      for (size_t k = 0; k < suite.set.size(); ++k) ov.push_back({suite.set[k], fmt::format("{}: set[{}]", file, k)});
+      for (size_t k = 0; k < e.set.size(); ++k)
+        ov.push_back({e.set[k], fmt::format("{}: episodes[{}].set[{}]", file, ei, k)});
+      for (const auto& x : cli_set) ov.push_back({x, "--set"});
+      for (const auto& o : ov) j.set.push_back(o.text);
+      ov.push_back({fmt::format("seed={}", seed), fmt::format("{}: episodes[{}] seed", file, ei)});
+      try {
+        j.requested_yaml = ToYaml(LoadScenarioWithSources(e.scenario, ov));
+      } catch (const std::invalid_argument& x) {
+        throw std::invalid_argument(fmt::format("{}: episodes[{}] ({}): {}", file, ei, j.label, x.what()));
+      }
+      c.gate = e.gates ? *e.gates : suite.gates;
+      c.name = name;
+      cells.push_back(std::move(c));
     }
   }
+  return cells;
+}
+
+void CheckResumable(const std::vector<SuiteCell>& cells, const std::string& out_dir) {
+  for (const auto& c : cells) {
+    if (!CellFinished(out_dir, c.job.id)) continue;
+    const fs::path had = fs::path(out_dir) / c.job.id / kRequestedScenarioFile;
+    std::ifstream in(had);
+    if (!in)
+      throw std::invalid_argument(fmt::format("--resume: {}/{} holds no {} (its settings are unknown); rerun "
+                                              "without --resume, or use another --out",
+                                              out_dir, c.job.id, kRequestedScenarioFile));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string diff;
+    try {
+      diff = FirstDifference(c.job.requested_yaml, ss.str());
+    } catch (const YAML::Exception& e) {
+      diff = fmt::format("(unreadable {}: {})", had.string(), e.what());
+    }
+    if (!diff.empty())
+      throw std::invalid_argument(fmt::format("--resume: {}/{} was run with other settings: first differing key {}; "
+                                              "rerun without --resume to replace it, or use another --out",
+                                              out_dir, c.job.id, diff));
+  }
+}
+
+int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& opt) {
+  const std::vector<SuiteCell> cells = PlanSuite(suite, opt.set);
+  if (opt.resume) CheckResumable(cells, opt.out_dir);
+  std::vector<size_t> mine;  // indices into cells run here
+  if (opt.shard.empty()) {
+    for (size_t k = 0; k < cells.size(); ++k) mine.push_back(k);
+  } else {
+    const auto [i, n] = ParseShard(opt.shard);
+    mine = ShardIndices(cells.size(), i, n);
+  }
+  std::vector<CellJob> jobs;
+  for (size_t k : mine) jobs.push_back(cells[k].job);
   CellPoolOptions po;
   po.out_dir = opt.out_dir;
   po.what = "suite " + suite.name;
@@ -252,26 +371,53 @@ int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& opt) {
   po.figures = opt.figures;
   const auto t0 = std::chrono::steady_clock::now();
   const CellPoolResult res = RunCells(jobs, po);
-  // Tables hold the finished cells (all of them, unless interrupted).
+  // Tables hold the finished cells (all of them, unless interrupted; with a shard, also the
+  // other shards' cells found finished in the folder).
+  std::vector<std::optional<json>> found(cells.size());
+  for (size_t j = 0; j < mine.size(); ++j) found[mine[j]] = res.summaries[j];
+  if (!opt.shard.empty())
+    for (size_t k = 0; k < cells.size(); ++k)
+      if (!found[k] && CellFinished(opt.out_dir, cells[k].job.id)) try {
+          found[k] = ReadJsonFile(opt.out_dir + "/" + cells[k].job.id + "/summary.json");
+        } catch (const std::exception&) {
+        }
   std::vector<json> summaries;
   std::vector<std::string> fails;
-  for (size_t i = 0; i < jobs.size(); ++i) {
-    if (!res.summaries[i]) continue;
-    json s = *res.summaries[i];
-    s["task"] = names[i];
-    fails.push_back(CheckGate(gates[i], s));
+  SuiteProgress progress;
+  progress.planned = cells.size();
+  progress.resumed = res.resumed;
+  progress.interrupted = res.signal != 0;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (!found[i]) {
+      progress.missing.push_back(cells[i].job.id);
+      continue;
+    }
+    json s = *found[i];
+    s["task"] = cells[i].name;
+    s["folder"] = cells[i].job.id;
+    fails.push_back(CheckGate(cells[i].gate, s));
     summaries.push_back(std::move(s));
   }
-  const bool ok = WriteSuiteSummary(opt.out_dir, suite.name, summaries, fails);
+  const bool ok = WriteSuiteSummary(opt.out_dir, suite.name, summaries, fails, progress);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (res.signal) {
-    std::cerr << fmt::format("suite {}: interrupted after {}; {} of {} episodes in {}/summary.md; rerun with --resume\n",
+    std::cerr << fmt::format("suite {}: INCOMPLETE, interrupted after {}; {} of {} episodes in {}/summary.md; rerun "
+                             "with --resume\n",
                              suite.name, FormatDuration(total), summaries.size(), jobs.size(), opt.out_dir);
+    if (opt.report && opt.shard.empty()) WriteReport(opt.out_dir);
     return 128 + res.signal;
   }
+  if (!opt.shard.empty()) {
+    std::cerr << fmt::format("suite {} shard {}: {} episodes ran in {}; {} of {} finished in {} (a final `--resume` "
+                             "run writes the whole table and judges the gates)\n",
+                             suite.name, opt.shard, jobs.size(), FormatDuration(total), summaries.size(), cells.size(),
+                             opt.out_dir);
+    return 0;
+  }
   if (opt.plots) RunPlotScript("suite", opt.out_dir);
-  std::cerr << fmt::format("suite {}: gates {} in {}; see {}/summary.md\n", suite.name, ok ? "passed" : "FAILED",
-                           FormatDuration(total), opt.out_dir);
+  if (opt.report) WriteReport(opt.out_dir);
+  std::cerr << fmt::format("suite {}: gates {} in {}; see {}/summary.md, {}/report.html\n", suite.name,
+                           ok ? "passed" : "FAILED", FormatDuration(total), opt.out_dir, opt.out_dir);
   return ok ? 0 : 1;
 }
 

@@ -4,7 +4,9 @@ cmake_policy(SET CMP0007 NEW)
 # finished episode folders and no half-written file (no `*.tmp.<pid>` file outside a temp
 # folder; every kept summary.json parses); `--resume` runs only the rest, leaves no temp
 # folder, and its summary.csv equals an uninterrupted run's, timing columns (fps_*) aside.
-# SIGINT also writes the table of the finished episodes and exits 130. Negative control: the
+# SIGINT also writes the table of the finished episodes, marked incomplete (never "passed"), and
+# exits 130; --resume with other --set values is refused naming the key; shards sharing a folder
+# plus a final --resume give the same table. Negative control: the
 # interrupted runs really lost episodes (finished < total), so resume had work to do.
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
@@ -83,5 +85,42 @@ math(EXPR rows "${n_lines} - 1")
 if(NOT temps EQUAL 0 OR int_finished LESS 1 OR NOT int_finished LESS total OR NOT rows EQUAL int_finished)
   message(FATAL_ERROR "after SIGINT: ${int_finished} finished, ${rows} table rows, ${temps} temp folders")
 endif()
+# An interrupted suite is never "passed": the table says how many episodes it planned and finished.
+file(READ ${OUT}/int/summary.json isum)
+string(JSON complete GET "${isum}" complete)
+string(JSON passed GET "${isum}" gates passed)
+string(JSON planned GET "${isum}" episodes_planned)
+string(JSON nfin GET "${isum}" episodes_finished)
+file(READ ${OUT}/int/summary.md imd)
+if(complete OR passed OR NOT planned EQUAL total OR NOT nfin EQUAL int_finished OR NOT imd MATCHES "INCOMPLETE"
+   OR imd MATCHES "\\*\\*passed\\*\\*")
+  message(FATAL_ERROR "interrupted suite: complete ${complete}, gates.passed ${passed}, planned ${planned}, finished "
+                      "${nfin} (of ${total}, ${int_finished} on disk); summary.md:\n${imd}")
+endif()
 resume(${OUT}/int ${int_finished})
+# Negative control: the completed table is complete and passes.
+file(READ ${OUT}/int/summary.json isum)
+string(JSON complete GET "${isum}" complete)
+string(JSON passed GET "${isum}" gates passed)
+if(NOT complete OR NOT passed)
+  message(FATAL_ERROR "resumed suite: complete ${complete}, gates.passed ${passed}")
+endif()
+# --resume with other settings than the finished episodes': refused before anything runs.
+execute_process(COMMAND ${SOFTBENCH} suite ${SUITE} --out ${OUT}/int --resume --no-plots --no-figures
+                        --set servo.gain=0.3 RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "was run with other settings: first differing key servo.gain \\(now 0.3")
+  message(FATAL_ERROR "resume with another --set -> ${rc} (expected 2 naming servo.gain): ${err}")
+endif()
+
+# Shards into one folder (a job array): a shard's table is incomplete, exit 0; a final --resume
+# runs the rest and writes the whole table, equal to the unsharded one.
+execute_process(COMMAND ${SOFTBENCH} suite ${SUITE} --out ${OUT}/shard --shard 1/2 --jobs 2 --no-plots --no-figures
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+file(READ ${OUT}/shard/summary.json ssum)
+string(JSON complete GET "${ssum}" complete)
+string(JSON nfin GET "${ssum}" episodes_finished)
+if(NOT rc EQUAL 0 OR complete OR NOT nfin EQUAL 2)
+  message(FATAL_ERROR "suite --shard 1/2 -> ${rc}, complete ${complete}, ${nfin} finished (expected 2 of 3): ${err}")
+endif()
+resume(${OUT}/shard 2)
 message(STATUS "suite interrupt ok: kill -9 kept ${kill_finished}, SIGINT kept ${int_finished} of ${total}; --resume reproduced the table")

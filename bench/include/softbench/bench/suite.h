@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "softbench/bench/process_pool.h"
+
 namespace sb::bench {
 
 /// Pass when status ∈ `status` and (if any accuracy criterion is enabled) final true shape
@@ -33,6 +35,7 @@ struct SuiteEpisodeSpec {
 };
 
 struct SuiteSpec {
+  std::string file;                  ///< where it was loaded from (messages); not a YAML key
   std::string name = "suite";
   std::string description;
   std::vector<unsigned> seeds = {1};
@@ -54,6 +57,36 @@ struct SuiteRunOptions {
   /// Skip episodes whose folder already holds summary.json (see process_pool.h). Without it,
   /// every episode reruns and replaces its folder when it finishes.
   bool resume = false;
+  bool report = true;                 ///< write report.html (scripts/plot_report.py; needs python3 only)
+  /// "i/N": run only the episodes k with k mod N = i − 1 (1-based i; a job array task). The
+  /// tables then cover every episode finished in out_dir (shards may share it), are marked
+  /// incomplete until all are, and the exit status is 0 once the shard's episodes ran (gates
+  /// are judged by a final `--resume` run over the whole suite). No plots, no report.
+  std::string shard;
+};
+
+/// One planned episode of a suite: the cell job (its overrides, and the scenario as resolved from
+/// the files and overrides, written into the cell folder as kRequestedScenarioFile), its gate and
+/// its row name.
+struct SuiteCell {
+  CellJob job;
+  GateSpec gate;
+  std::string name;
+};
+/// The suite's episodes in order, each validated by loading its scenario with every override
+/// (suite `set`, the episode's `set`, `cli_set`, the seed). Throws std::invalid_argument naming
+/// the row, the override and its source ("--set" or the suite file's key) for the first bad one.
+std::vector<SuiteCell> PlanSuite(const SuiteSpec& suite, const std::vector<std::string>& cli_set = {});
+/// For --resume: throws std::invalid_argument when a finished cell in out_dir was run with a
+/// different requested scenario (naming the first differing key) or has no record of it.
+void CheckResumable(const std::vector<SuiteCell>& cells, const std::string& out_dir);
+
+/// How complete a suite's tables are (summary.json episodes_planned / _finished / _missing).
+struct SuiteProgress {
+  size_t planned = 0;                 ///< 0 = as many as there are summaries
+  size_t resumed = 0;                 ///< finished in an earlier run (--resume)
+  std::vector<std::string> missing;   ///< cell ids without a summary
+  bool interrupted = false;
 };
 
 /// Evaluates one gate on an episode summary; returns "" on pass, else why it failed.
@@ -63,12 +96,23 @@ std::string CheckGate(const GateSpec& gate, const nlohmann::json& summary);
 void ValidateGate(const GateSpec& gate, const std::string& file, const std::string& key);
 
 /// Runs the suite; returns the process exit code (0 = all gates passed, 1 = a gate failed,
-/// 128 + signal when interrupted by SIGINT/SIGTERM: the tables then hold the finished episodes).
+/// 128 + signal when interrupted by SIGINT/SIGTERM: the tables then hold the finished episodes;
+/// with a shard, 0 once its episodes ran). Throws std::invalid_argument for a bad shard, or for
+/// --resume over episodes run with other settings.
 int RunSuite(const SuiteSpec& suite, const SuiteRunOptions& options);
 
 /// Writes summary.md/csv/json for already-finished episode summaries (used by RunSuite).
-/// `gates` holds the per-row gate result ("" = pass). Returns true if every gate passed.
+/// `gates` holds the per-row gate result ("" = pass). Returns true if every gate passed AND
+/// every planned episode finished (an incomplete suite is never "passed": summary.md says
+/// INCOMPLETE and summary.json has complete = false, gates.passed = false).
 bool WriteSuiteSummary(const std::string& out_dir, const std::string& suite_name,
-                       const std::vector<nlohmann::json>& summaries, const std::vector<std::string>& gate_failures);
+                       const std::vector<nlohmann::json>& summaries, const std::vector<std::string>& gate_failures,
+                       const SuiteProgress& progress = {});
+
+/// Runs scripts/plot_report.py on a suite or sweep folder (summary.json or sweep.json):
+/// report.html, one static page (tables, each episode's figures and RMSE plot, failures with
+/// their messages). Warns on stderr and returns false when python3 or the script fails
+/// (standard library only: no matplotlib needed). Never throws.
+bool WriteReport(const std::string& dir);
 
 }  // namespace sb::bench
