@@ -454,6 +454,8 @@ class Runner {
     // Objects on a table deform in its plane (T1.x): keep the camera's view; others from 30°.
     fig_.elevation_deg = s_.table.enabled ? 0.0 : 30.0;
     fig_.table_height = s_.table.height;
+    fig_.title = fmt::format("{} seed {}", s_.name, s_.seed);
+    fig_.final_caption = FinalCaption(summary_);
     std::vector<std::string> files;
     const std::string warn = WriteShapeFigures(dir_, fig_, &files);
     summary_["figures"] = files;

@@ -1,11 +1,13 @@
 # ctest: `softbench run` as a user sees it, on a shortened T2.1 (seconds per run):
 #  (1) without a terminal, progress is one line per phase (not one per frame), in the order of
-#      steps.csv's phases; meta.json records the sha the binary was built from;
+#      steps.csv's phases; meta.json records the sha the binary was built from; the shape
+#      figures carry a title, a legend, the status and true RMSE (final.png) and fill the frame;
 #  (2) a second run into the same --out is refused (exit 2, naming the folder); with --force it
 #      replaces the earlier run: no earlier figure is left beside the new summary.json;
 #      on a terminal (util-linux `script`) the progress is one refreshed line with the frame count;
 #  (3) SIGINT during the episode: exit 130, summary.json status "interrupted", partial steps.csv.
 file(REMOVE_RECURSE ${OUT})
+find_program(PYTHON NAMES python3 REQUIRED)
 file(STRINGS ${BUILD_INFO} sha_line REGEX "SOFTBENCH_BUILD_GIT_SHA")
 string(REGEX MATCH "\"([^\"]*)\"" _ "${sha_line}")
 set(build_sha "${CMAKE_MATCH_1}")
@@ -47,11 +49,12 @@ string(JSON bsha GET "${meta}" build_git_sha)
 if(NOT sha STREQUAL build_sha OR NOT bsha STREQUAL build_sha)
   message(FATAL_ERROR "meta.json git_sha ${sha} / build_git_sha ${bsha}: expected the build's ${build_sha}")
 endif()
-foreach(f desired.png final.png)
-  if(NOT EXISTS ${OUT}/a/${f})
-    message(FATAL_ERROR "run a wrote no ${f}")
-  endif()
-endforeach()
+# The shape figures explain themselves: title, caption on final.png, legend, object filling
+# the frame (pixel checks, tests/bench/figures_check.py).
+execute_process(COMMAND ${PYTHON} ${CMAKE_CURRENT_LIST_DIR}/figures_check.py ${OUT}/a RESULT_VARIABLE rc OUTPUT_VARIABLE fo)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "shape figures of run a:\n${fo}")
+endif()
 
 # (2)
 execute_process(COMMAND ${SOFTBENCH} run T2.1 --out ${OUT}/a --no-plots ${short}
