@@ -106,3 +106,10 @@ add_test(NAME bench_run_ux
          COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_ux
                  -DBUILD_INFO=${CMAKE_BINARY_DIR}/generated/build_info.h -P ${CMAKE_CURRENT_SOURCE_DIR}/run_ux.cmake)
 set_tests_properties(bench_run_ux PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
+# rmse.png explains itself: episode title (never the temp folder), threshold, phases, first
+# crossing and sustained convergence marked; old summaries and nulls still plot (no simulation).
+add_test(NAME bench_plot_episode
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_episode_check.py ${PROJECT_SOURCE_DIR}/scripts
+                 ${CMAKE_CURRENT_BINARY_DIR}/plot_episode)
+set_tests_properties(bench_plot_episode PROPERTIES LABELS quick SKIP_RETURN_CODE 77)
