@@ -20,6 +20,7 @@ PACKAGES=(
   libstb-dev
   python3-matplotlib
   clang-14 libclang-rt-14-dev          # libFuzzer + ASan/UBSan runtimes: scripts/test.sh runs fuzz/ (scripts/fuzz.sh)
+  chromium                             # headless check of report.html (ctest bench_report_browser)
 )
 
 missing=()

@@ -485,9 +485,11 @@ int RunSweep(const SweepSpec& spec, const SweepRunOptions& opt) {
   if (res.signal) {
     std::cerr << fmt::format("sweep {}: interrupted after {}; {} of {} cells in {}/sweep.csv; rerun with --resume\n",
                              spec.name, FormatDuration(total), rows, plan.cells.size(), out);
+    WriteReport(out);
     return 128 + res.signal;
   }
   if (opt.plots) RunPlotScript("sweep", out);
+  WriteReport(out);
   std::cerr << fmt::format("sweep {}: {} cells in {} ({} resumed); see {}/sweep.md\n", spec.name, mine.size(),
                            FormatDuration(total), res.resumed, out);
   return 0;

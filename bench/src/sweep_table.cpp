@@ -280,6 +280,7 @@ int MergeSweeps(const std::string& out, const std::vector<std::string>& dirs, bo
   }
   const size_t rows = WriteSweepTables(out, *plan, sums);
   if (plots) RunPlotScript("sweep", out);
+  WriteReport(out);
   const size_t missing = plan->cells.size() - rows;
   std::cerr << fmt::format("merge {}: {} of {} cells ({} copied) -> {}/sweep.csv{}\n", plan->name, rows,
                            plan->cells.size(), copied, out,

@@ -113,3 +113,10 @@ add_test(NAME bench_plot_episode
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_episode_check.py ${PROJECT_SOURCE_DIR}/scripts
                  ${CMAKE_CURRENT_BINARY_DIR}/plot_episode)
 set_tests_properties(bench_plot_episode PROPERTIES LABELS quick SKIP_RETURN_CODE 77)
+
+# report.html of a suite, opened from disk in headless chromium: every image loads, the
+# screenshot shows the figures (skipped with a message when chromium is missing).
+add_test(NAME bench_report_browser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_check.py $<TARGET_FILE:softbench>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/report_suite.yaml ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
+set_tests_properties(bench_report_browser PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1200)
