@@ -21,6 +21,7 @@ PACKAGES=(
   python3-matplotlib
   clang-14 libclang-rt-14-dev          # libFuzzer + ASan/UBSan runtimes: scripts/test.sh runs fuzz/ (scripts/fuzz.sh)
   chromium                             # headless check of report.html (ctest bench_report_browser)
+  slurm-wlm munge                      # private single-node Slurm (scripts/slurm-smoke.sh, ctest bench_slurm_smoke)
 )
 
 missing=()

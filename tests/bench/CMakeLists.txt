@@ -120,3 +120,12 @@ add_test(NAME bench_report_browser
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_check.py $<TARGET_FILE:softbench>
                  ${CMAKE_CURRENT_SOURCE_DIR}/report_suite.yaml ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
 set_tests_properties(bench_report_browser PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1200)
+
+# Slurm for real: a private single-node Slurm (munged, slurmctld, slurmd on localhost) runs the
+# shipped sweep array script (2 shards of `smoke`) and the afterok merge; the merged table equals
+# an unsharded run's. Skipped only when slurm-wlm / munge are not installed; bounded waits.
+add_test(NAME bench_slurm_smoke
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-smoke.sh $<TARGET_FILE:softbench>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slurm_smoke)
+set_tests_properties(bench_slurm_smoke PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1100
+                     ENVIRONMENT "SLURM_SMOKE_TIMEOUT=900")
