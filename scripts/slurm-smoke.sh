@@ -4,7 +4,9 @@
 # free ports), submits the shipped job-array script scripts/slurm/sweep-array.sbatch with two
 # shards of the `smoke` sweep plus scripts/slurm/sweep-merge.sbatch with --dependency=afterok,
 # waits (bounded), and compares the merged sweep.csv with an unsharded run's (timing columns
-# aside). The daemons it started are stopped by PID on every exit path.
+# aside); and scripts/slurm/suite-array.sbatch with two shards of tests/bench/suite_kill.yaml
+# plus its final --resume job, which must give the complete suite table. The daemons it
+# started are stopped by PID on every exit path.
 # Usage: bash scripts/slurm-smoke.sh [SOFTBENCH [WORKDIR]]     (run from anywhere; as root)
 # Exit: 0 pass, 1 fail, 77 skip (slurm-wlm / munge not installed: scripts/install-deps.sh).
 # Every wait is bounded: the whole run has SLURM_SMOKE_TIMEOUT seconds (default 900). The daemons
@@ -116,13 +118,24 @@ merge=$(timeout 60 sbatch --parsable --dependency="afterok:$array" --time=00:10:
         --output="$work/jobs/merge-%j.out" scripts/slurm/sweep-merge.sbatch) || fail "sbatch of the merge script"
 jobs_submitted+=("$merge")
 echo "slurm-smoke: array job $array (2 shards), merge job $merge (afterok)"
+# The suite template: two shards of a 3-episode suite into one folder, then the final --resume job.
+suite_out="$work/out/suite"
+sarray=$(SUITE="$here/tests/bench/suite_kill.yaml" OUT="$suite_out" SUITE_ARGS="--no-figures --no-plots" \
+         timeout 60 sbatch --parsable --array=1-2 --cpus-per-task=1 --time=00:30:00 \
+         --output="$work/jobs/suite-%A_%a.out" scripts/slurm/suite-array.sbatch) || fail "sbatch of the suite array"
+jobs_submitted+=("$sarray")
+sfinal=$(SUITE="$here/tests/bench/suite_kill.yaml" OUT="$suite_out" SUITE_ARGS="--no-figures --no-plots" \
+         timeout 60 sbatch --parsable --dependency="afterok:$sarray" --export=ALL,FINAL=1 --time=00:10:00 \
+         --output="$work/jobs/suite-final-%j.out" scripts/slurm/suite-array.sbatch) || fail "sbatch of the final suite job"
+jobs_submitted+=("$sfinal")
+echo "slurm-smoke: suite array job $sarray (2 shards), final job $sfinal (afterok)"
 # Meanwhile, the unsharded reference outside Slurm.
 # (In the background: a trapped signal interrupts `wait` at once, not after the sweep.)
 GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=0 timeout $((deadline - SECONDS)) "$softbench" sweep smoke --jobs 1 \
   --no-plots --out "$work/out/ref" > "$work/log/ref.log" 2>&1 &
 wait $! || fail "unsharded reference sweep (see $work/log/ref.log)"
-gone() { [ -z "$(timeout 10 squeue -h -j "$array,$merge" -o %i 2>/dev/null)" ]; }
-wait_for "jobs $array and $merge to leave the queue" gone
+gone() { [ -z "$(timeout 10 squeue -h -j "$array,$merge,$sarray,$sfinal" -o %i 2>/dev/null)" ]; }
+wait_for "jobs $array, $merge, $sarray and $sfinal to leave the queue" gone
 state=$(timeout 10 scontrol show job "$merge" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -1)
 [ "$state" = "JobState=COMPLETED" ] || fail "merge job $merge: $state (expected COMPLETED)"
 for i in 1 2; do
@@ -141,4 +154,15 @@ for i in 1 2; do
   [ "$n" -lt 4 ] && [ "$n" -gt 0 ] || fail "shard $i holds $n of 4 cells"
 done
 [ -f "$OUT/all/report.html" ] || fail "the merge wrote no report.html"
-echo "slurm-smoke: ok: 2 array tasks + afterok merge gave all 4 cells; the table equals the unsharded run's"
+state=$(timeout 10 scontrol show job "$sfinal" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -1)
+[ "$state" = "JobState=COMPLETED" ] || fail "final suite job $sfinal: $state (expected COMPLETED)"
+python3 - "$suite_out/summary.json" <<'PY' || fail "suite table after the shards and the final job"
+import json, sys
+j = json.load(open(sys.argv[1]))
+ok = j["complete"] and j["episodes_planned"] == 3 and j["episodes_finished"] == 3 and j["gates"]["passed"]
+print(f"suite: {j['episodes_finished']} of {j['episodes_planned']} episodes, resumed {j['episodes_resumed']}, "
+      f"complete {j['complete']}, gates passed {j['gates']['passed']}")
+sys.exit(0 if ok and j["episodes_resumed"] == 3 else 1)
+PY
+echo "slurm-smoke: ok: 2 array tasks + afterok merge gave all 4 cells, equal to the unsharded run's table;"
+echo "slurm-smoke: ok: 2 suite shards + the final --resume job gave the complete suite table"
