@@ -144,22 +144,30 @@ def main():
             return True, t_servo0 + v
         return True, None
 
-    have_first, first = servo_time("time_to_threshold_s")
+    # Summaries with time_to_converged_s time the TRUE RMSE (time_to_threshold_s: first crossing).
+    # Older ones timed the controller's estimate, so both marks come from the true RMSE in
+    # steps.csv: its first crossing, and the start of its final stretch below the threshold.
     have_conv, conv = servo_time("time_to_converged_s")
-    if not have_conv and thr_mm and servo and math.isfinite(servo[-1][1]) and servo[-1][1] < thr_mm:
-        # Older summaries: the start of the final stretch below the threshold (to the end).
-        k = len(servo) - 1
-        while k > 0 and math.isfinite(servo[k - 1][1]) and servo[k - 1][1] < thr_mm:
-            k -= 1
-        conv = servo[k][0]
+    if have_conv:
+        _, first = servo_time("time_to_threshold_s")
+    else:
+        first = conv = None
+        below = [thr_mm is not None and math.isfinite(v) and v < thr_mm for _, v in servo]
+        if any(below):
+            first = servo[below.index(True)][0]
+        if below and below[-1]:
+            k = len(below) - 1
+            while k > 0 and below[k - 1]:
+                k -= 1
+            conv = servo[k][0]
     if first is not None:
         ax.axvline(first, color="tab:purple", ls=":", lw=1.4, zorder=6,
-                   label=f"first below threshold, servo t = {first - t_servo0:.2f} s")
+                   label=f"true RMSE first below threshold, servo t = {first - t_servo0:.2f} s")
         marks["first_crossing_s"] = first - t_servo0
     if conv is not None:
         ax.axvline(conv, color="tab:red", ls="-.", lw=1.4, zorder=6,
-                   label=(f"converged (stayed below), servo t = {conv - t_servo0:.2f} s" if have_conv
-                          else f"below threshold from here on, servo t = {conv - t_servo0:.2f} s"))
+                   label=(f"converged (stayed below for stop.hold), servo t = {conv - t_servo0:.2f} s" if have_conv
+                          else f"true RMSE below threshold from here on, servo t = {conv - t_servo0:.2f} s"))
         marks["converged_s"] = conv - t_servo0
 
     # Phase names above the plot, centred on their spans (short phases share a tick).

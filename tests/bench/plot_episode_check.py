@@ -103,9 +103,17 @@ make(d, "lattice_rmse_m", {"scenario": "T2.2", "seed": 1, "status": "converged",
 meta, marks = plot(d)
 check(meta.get("Title", "").startswith("T2.2 seed 1"), f"old folder title: {meta.get('Title')!r}")
 check(marks.get("threshold_mm") == 4.0, f"threshold from scenario.resolved.yaml: {marks.get('threshold_mm')}")
-# Below 4 mm from servo frame 14 (t = 1.5 s of servo) to the end: the fallback mark.
+# Below 4 mm from servo frame 14 (t = 1.5 s of servo) to the end: both marks from the true RMSE;
+# the summary's time_to_threshold_s (0.8 s: the estimate's crossing in older summaries) is not used.
 check(marks.get("converged_s") is not None and abs(marks["converged_s"] - 1.5) < 1e-6,
       f"fallback: below the threshold from 1.5 s on: {marks.get('converged_s')}")
+check(marks.get("first_crossing_s") is not None and abs(marks["first_crossing_s"] - 1.5) < 1e-6,
+      f"fallback: true RMSE first below 4 mm at 1.5 s: {marks.get('first_crossing_s')}")
+# Same folder at a 5 mm threshold: the dip at servo frames 8-9 is the first crossing (0.9 s).
+make(os.path.join(work, "old5"), "lattice_rmse_m", {"scenario": "T2.2", "seed": 1, "status": "converged"})
+meta, marks = plot(os.path.join(work, "old5"))
+check(abs((marks.get("first_crossing_s") or -1) - 0.9) < 1e-6 and abs((marks.get("converged_s") or -1) - 1.5) < 1e-6,
+      f"fallback at 5 mm: first 0.9 s, from here on 1.5 s: {marks.get('first_crossing_s')}, {marks.get('converged_s')}")
 
 if failures:
     print(f"{len(failures)} check(s) failed", file=sys.stderr)
