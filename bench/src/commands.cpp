@@ -26,12 +26,6 @@ std::vector<Override> ParseOverrides(const std::vector<std::string>& set) {
   return out;
 }
 
-// "FILE: rest" -> "rest" (messages of LoadScenario start with the file they were read from).
-std::string WithoutPrefix(const std::string& msg, const std::string& file) {
-  const std::string p = file + ": ";
-  return msg.rfind(p, 0) == 0 ? msg.substr(p.size()) : msg;
-}
-
 // The files `softbench run` writes into its folder (log.txt is the suite's, written by the
 // parent before the episode starts, so it does not count as an earlier run).
 const std::vector<std::string> kRunFiles = {"scenario.resolved.yaml", "meta.json", "steps.csv", "summary.json",
@@ -99,31 +93,6 @@ std::string PublicKeyNames(std::string msg) {
 }
 
 }  // namespace
-
-Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides) {
-  std::vector<Override> all;
-  for (const auto& o : overrides) all.push_back(ParseOverride(o.text));
-  try {
-    return LoadScenario(path, all);
-  } catch (const std::invalid_argument& whole) {
-    // The file alone fails: its own error. Otherwise name the first override that breaks it.
-    LoadScenario(path, {});
-    std::vector<Override> prefix;
-    for (size_t i = 0; i < overrides.size(); ++i) {
-      prefix.push_back(all[i]);
-      try {
-        LoadScenario(path, prefix);
-      } catch (const std::invalid_argument& e) {
-        std::string rest = WithoutPrefix(e.what(), path);
-        const std::string self = "--set " + all[i].path + "=" + all[i].value + ": ";
-        if (rest.rfind(self, 0) == 0) rest = rest.substr(self.size());
-        throw std::invalid_argument(
-            fmt::format("{} {}: {} (scenario {})", overrides[i].source, overrides[i].text, rest, path));
-      }
-    }
-    throw;
-  }
-}
 
 int RunCommand(const RunCommandOptions& o) {
   const std::string path = ResolveScenarioPath(o.scenario);

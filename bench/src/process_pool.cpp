@@ -147,6 +147,30 @@ StopSignals::~StopSignals() {
 }
 int StopSignals::Caught() { return g_signal; }
 
+std::pair<int, int> ParseShard(const std::string& text) {
+  const auto slash = text.find('/');
+  int i = 0, n = 0;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    size_t p1 = 0, p2 = 0;
+    i = std::stoi(text.substr(0, slash), &p1);
+    n = std::stoi(text.substr(slash + 1), &p2);
+    if (p1 != slash || p2 != text.size() - slash - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--shard " + text + ": expected i/N with 1 <= i <= N, e.g. 2/8");
+  }
+  if (n < 1 || i < 1 || i > n) throw std::invalid_argument("--shard " + text + ": expected i/N with 1 <= i <= N");
+  return {i, n};
+}
+
+std::vector<size_t> ShardIndices(size_t num_cells, int i, int n) {
+  if (n < 1 || i < 1 || i > n) throw std::invalid_argument(fmt::format("shard {}/{}: expected 1 <= i <= N", i, n));
+  std::vector<size_t> out;
+  for (size_t k = 0; k < num_cells; ++k)
+    if (static_cast<int>(k % static_cast<size_t>(n)) == i - 1) out.push_back(k);
+  return out;
+}
+
 std::string FormatDuration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
   const int t = static_cast<int>(s + 0.5);

@@ -461,6 +461,40 @@ Scenario LoadScenario(const std::string& file, const std::vector<Override>& over
   return ParseScenario(ss.str(), file, overrides);
 }
 
+namespace {
+// "FILE: rest" -> "rest" (messages of LoadScenario start with the file they were read from).
+std::string WithoutPrefix(const std::string& msg, const std::string& file) {
+  const std::string p = file + ": ";
+  return msg.rfind(p, 0) == 0 ? msg.substr(p.size()) : msg;
+}
+
+}  // namespace
+
+Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides) {
+  std::vector<Override> all;
+  for (const auto& o : overrides) all.push_back(ParseOverride(o.text));
+  try {
+    return LoadScenario(path, all);
+  } catch (const std::invalid_argument& whole) {
+    // The file alone fails: its own error. Otherwise name the first override that breaks it.
+    LoadScenario(path, {});
+    std::vector<Override> prefix;
+    for (size_t i = 0; i < overrides.size(); ++i) {
+      prefix.push_back(all[i]);
+      try {
+        LoadScenario(path, prefix);
+      } catch (const std::invalid_argument& e) {
+        std::string rest = WithoutPrefix(e.what(), path);
+        const std::string self = "--set " + all[i].path + "=" + all[i].value + ": ";
+        if (rest.rfind(self, 0) == 0) rest = rest.substr(self.size());
+        throw std::invalid_argument(
+            fmt::format("{} {}: {} (scenario {})", overrides[i].source, overrides[i].text, rest, path));
+      }
+    }
+    throw;
+  }
+}
+
 std::string ToYaml(const Scenario& scenario) {
   YAML::Node n = yamlio::Writer::Encode(scenario);
   YAML::Emitter e;

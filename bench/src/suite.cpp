@@ -13,13 +13,11 @@
 #include <fmt/format.h>
 
 #include "softbench/bench/catalogue.h"
-#include "softbench/bench/commands.h"
 #include "softbench/bench/episode.h"
 #include "softbench/bench/process_pool.h"
 #include "softbench/bench/provenance.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
-#include "softbench/bench/sweep.h"
 #include "yaml_archive.h"
 
 namespace sb::bench {

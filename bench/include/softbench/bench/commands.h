@@ -27,16 +27,6 @@ struct RunCommandOptions {
 /// Throws std::invalid_argument when out_dir holds an earlier run and `force` is not set.
 int RunCommand(const RunCommandOptions& o);
 
-/// One scenario override and where it came from, for messages ("--set", "ci.yaml: episodes[2].set").
-struct SourcedOverride {
-  std::string text;    ///< "key.path=value"
-  std::string source;
-};
-/// LoadScenario with the overrides in order; when they make it fail (and the file alone loads),
-/// the message names the first failing override and its source instead of the file:
-/// "--set servo.gain=-1: servo.gain = -1: must be > 0 (scenario FILE)".
-Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides);
-
 /// Prints the shipped scenarios, suites, sweeps, Jacobian studies and demos.
 int ListCommand();
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sb::bench {
@@ -76,6 +77,11 @@ class StopSignals {
   struct sigaction old_int_ {}, old_term_ {};
 };
 
+/// Indices of the cells of shard `i` of `n` (1-based i): k with k mod n == i − 1.
+/// Throws std::invalid_argument unless 1 ≤ i ≤ n.
+std::vector<size_t> ShardIndices(size_t num_cells, int i, int n);
+/// Parses "i/N" (1-based). Throws std::invalid_argument naming the text.
+std::pair<int, int> ParseShard(const std::string& text);
 /// "1m05s" / "42s" ("?" if not finite).
 std::string FormatDuration(double seconds);
 

@@ -233,6 +233,16 @@ Override ParseOverride(const std::string& text);
 /// "<file>: unknown key 'servo.gian' (did you mean 'servo.gain'?)" for unknown keys,
 /// "<file>:<line>:<col>: malformed YAML: ..." for syntax errors, "<file>: cannot open" if missing.
 Scenario LoadScenario(const std::string& file, const std::vector<Override>& overrides = {});
+
+/// One scenario override and where it came from, for messages ("--set", "ci.yaml: episodes[2].set").
+struct SourcedOverride {
+  std::string text;    ///< "key.path=value"
+  std::string source;
+};
+/// LoadScenario with the overrides in order; when they make it fail (and the file alone loads),
+/// the message names the first failing override and its source instead of the file:
+/// "--set servo.gain=-1: servo.gain = -1: must be > 0 (scenario FILE)".
+Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides);
 /// Same, from YAML text (`file` only names it in messages).
 Scenario ParseScenario(const std::string& yaml_text, const std::string& file,
                        const std::vector<Override>& overrides = {});

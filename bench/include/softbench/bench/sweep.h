@@ -91,11 +91,7 @@ size_t CountCells(const SweepSpec& spec);
 std::vector<std::string> ParameterKeys(const SweepSpec& spec);
 /// The product in cartesian order with deterministic, unique, file-name-safe ids.
 SweepPlan MakePlan(const SweepSpec& spec, const std::vector<std::string>& extra_set = {});
-/// Indices of the cells of shard `i` of `n` (1-based i): k with k mod n == i − 1.
-/// Throws std::invalid_argument unless 1 ≤ i ≤ n.
-std::vector<size_t> ShardIndices(size_t num_cells, int i, int n);
-/// Parses "i/N" (1-based). Throws std::invalid_argument naming the text.
-std::pair<int, int> ParseShard(const std::string& text);
+/// ShardIndices / ParseShard (cell k of N shards runs in shard (k mod N) + 1): process_pool.h.
 /// Keeps [A-Za-z0-9._+-=]; other characters become '-'.
 std::string SanitizeId(const std::string& text);
 
