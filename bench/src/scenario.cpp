@@ -394,9 +394,14 @@ void Scenario::Validate(const std::string& file) const {
   }
   if (r.kind == "nodes" && r.nodes.empty()) Bad(file, "servo.region.nodes", "[]", "list the lattice nodes to servo");
   const int nodes = lattice.nodes[0] * lattice.nodes[1] * lattice.nodes[2];
-  for (size_t i = 0; i < r.nodes.size(); ++i)
+  for (size_t i = 0; i < r.nodes.size(); ++i) {
     if (r.nodes[i] >= nodes)
       Bad(file, fmt::format("servo.region.nodes[{}]", i), r.nodes[i], fmt::format("must be < {} lattice nodes", nodes));
+    for (size_t j = 0; j < i; ++j)
+      if (r.nodes[j] == r.nodes[i])
+        Bad(file, fmt::format("servo.region.nodes[{}]", i), r.nodes[i],
+            fmt::format("duplicate of servo.region.nodes[{}]: list each lattice node once", j));
+  }
 
   const auto& c = camera;
   const Vec3d d = {c.target[0] - c.eye[0], c.target[1] - c.eye[1], c.target[2] - c.eye[2]};

@@ -179,6 +179,8 @@ std::vector<Row> Rows() {
       Y("servo", "servo: {region: {kind: sections, of: 5}}\n", {"servo.region.sections = []"}),
       Y("servo", "servo: {region: {kind: nodes}}\n", {"servo.region.nodes = []"}),
       Y("servo", "servo: {region: {kind: nodes, nodes: [3, 9999]}}\n", {"servo.region.nodes[1] = 9999", "lattice nodes"}),
+      Y("servo", "servo: {region: {kind: nodes, nodes: [3, 5, 3]}}\n",
+        {"servo.region.nodes[2] = 3", "duplicate of servo.region.nodes[0]"}),
       Y("servo", "servo: {region: {kind: nodes, nodes: [-1]}}\n", {"servo.region.nodes[0] = -1"}),
       // --- camera: pose, intrinsics, noise ------------------------------------------------
       S("camera", "camera.intrinsics.width=4", {"camera.intrinsics.width = 4", "[8, 4096]"}),
