@@ -304,12 +304,12 @@ std::vector<SuiteCell> PlanSuite(const SuiteSpec& suite, const std::vector<std::
       // Every episode's resolved scenario is loaded now: a bad key or value in the last row
       // fails before the first episode runs, naming the row and where the override came from.
       std::vector<SourcedOverride> ov;
-      for (size_t k = 0; k < suite.set.size(); ++k) ov.push_back({suite.set[k], fmt::format("{}: set[{}]", file, k)});
-      for (size_t k = 0; k < e.set.size(); ++k)
-        ov.push_back({e.set[k], fmt::format("{}: episodes[{}].set[{}]", file, ei, k)});
+      // (The message starts with the suite file and the row; sources name the key within it.)
+      for (size_t k = 0; k < suite.set.size(); ++k) ov.push_back({suite.set[k], fmt::format("set[{}]", k)});
+      for (size_t k = 0; k < e.set.size(); ++k) ov.push_back({e.set[k], fmt::format("episodes[{}].set[{}]", ei, k)});
       for (const auto& x : cli_set) ov.push_back({x, "--set"});
       for (const auto& o : ov) j.set.push_back(o.text);
-      ov.push_back({fmt::format("seed={}", seed), fmt::format("{}: episodes[{}] seed", file, ei)});
+      ov.push_back({fmt::format("seed={}", seed), "seed"});
       try {
         j.requested_yaml = ToYaml(LoadScenarioWithSources(e.scenario, ov));
       } catch (const std::invalid_argument& x) {

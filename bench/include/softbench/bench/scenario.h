@@ -234,7 +234,11 @@ Override ParseOverride(const std::string& text);
 /// "<file>:<line>:<col>: malformed YAML: ..." for syntax errors, "<file>: cannot open" if missing.
 Scenario LoadScenario(const std::string& file, const std::vector<Override>& overrides = {});
 
-/// One scenario override and where it came from, for messages ("--set", "ci.yaml: episodes[2].set").
+/// Same, from YAML text (`file` only names it in messages).
+Scenario ParseScenario(const std::string& yaml_text, const std::string& file,
+                       const std::vector<Override>& overrides = {});
+
+/// One scenario override and where it came from, for messages ("--set", "episodes[2].set[0]").
 struct SourcedOverride {
   std::string text;    ///< "key.path=value"
   std::string source;
@@ -243,9 +247,6 @@ struct SourcedOverride {
 /// the message names the first failing override and its source instead of the file:
 /// "--set servo.gain=-1: servo.gain = -1: must be > 0 (scenario FILE)".
 Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides);
-/// Same, from YAML text (`file` only names it in messages).
-Scenario ParseScenario(const std::string& yaml_text, const std::string& file,
-                       const std::vector<Override>& overrides = {});
 
 /// The resolved scenario as YAML text (every field, defaults included).
 std::string ToYaml(const Scenario& scenario);
