@@ -114,11 +114,12 @@ add_test(NAME bench_plot_episode
                  ${CMAKE_CURRENT_BINARY_DIR}/plot_episode)
 set_tests_properties(bench_plot_episode PROPERTIES LABELS quick SKIP_RETURN_CODE 77)
 
-# report.html of a suite, opened from disk in headless chromium: every image loads, the
-# screenshot shows the figures (skipped with a message when chromium is missing).
+# report.html of a suite and of a sweep, opened from disk in headless chromium: every image
+# loads, the screenshot shows the figures (skipped with a message when chromium is missing).
 add_test(NAME bench_report_browser
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_check.py $<TARGET_FILE:softbench>
-                 ${CMAKE_CURRENT_SOURCE_DIR}/report_suite.yaml ${CMAKE_CURRENT_BINARY_DIR}/report_browser)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/report_suite.yaml ${CMAKE_CURRENT_BINARY_DIR}/report_browser
+                 ${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml)
 set_tests_properties(bench_report_browser PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1200)
 
 # Slurm for real: a private single-node Slurm (munged, slurmctld, slurmd on localhost) runs the

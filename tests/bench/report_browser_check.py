@@ -3,9 +3,11 @@
 would see: every <img> of the page loaded (the page's load handler writes
 <body data-images="loaded/total">, read back with --dump-dom), and a full-window screenshot is
 not blank (many non-white pixels, the figures' green and red among them).
-Negative control: a copy of the page without its image files must report fewer loaded images.
+The same for a sweep's page (the `smoke` sweep: cells have no rmse.png, their RMSE plots are
+inline SVG). Negative control: a copy of the page without its image files must report fewer
+loaded images.
 Exit 77 (ctest skip) with a message when chromium is not installed.
-Usage: report_browser_check.py SOFTBENCH SUITE_YAML OUT_DIR"""
+Usage: report_browser_check.py SOFTBENCH SUITE_YAML OUT_DIR [SWEEP]"""
 import os
 import re
 import shutil
@@ -17,6 +19,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from png_io import png_pixels  # noqa: E402
 
 softbench, suite, out = sys.argv[1:4]
+sweep = sys.argv[4] if len(sys.argv) > 4 else None
 chromium = shutil.which("chromium") or shutil.which("chromium-browser")
 if not chromium:
     print("SKIP: chromium not installed (scripts/install-deps.sh installs it)")
@@ -84,6 +87,21 @@ samples = len(rows[::4]) * len(range(0, w * bpp, 4 * bpp))
 check((w, h) == (1280, 2000), f"screenshot size {w}x{h}")
 check(non_white > 0.05 * samples, f"screenshot is not blank: {non_white} of {samples} sampled pixels drawn")
 check(green > 100 and red > 100, f"figures visible: {green} green and {red} red sampled pixels")
+
+if sweep:
+    sweep_out = os.path.join(out, "sweep")
+    r = subprocess.run([softbench, "sweep", sweep, "--out", sweep_out, "--jobs", "2", "--no-plots"],
+                       capture_output=True, text=True, env=env, timeout=900)
+    print(r.stderr)
+    check(r.returncode == 0, f"softbench sweep exited {r.returncode}")
+    spage = os.path.join(sweep_out, "report.html")
+    shtml = open(spage).read() if os.path.exists(spage) else ""
+    s_loaded, s_total = loaded_images(spage) if shtml else (0, -1)
+    n_cells = shtml.count("<div class=ep ")
+    check(n_cells == 4 and shtml.count("<svg class=plot") == n_cells,
+          f"sweep page: {n_cells} cells, each with an inline RMSE plot")
+    check(s_total == len(re.findall(r"<img ", shtml)) and s_loaded == s_total and s_total >= 3 * n_cells > 0,
+          f"sweep page: every image loaded in chromium: {s_loaded}/{s_total}")
 
 # Negative control: the same page without its images.
 bare = os.path.join(out, "bare")
