@@ -20,12 +20,6 @@ namespace sb::bench {
 namespace {
 namespace fs = std::filesystem;
 
-std::vector<Override> ParseOverrides(const std::vector<std::string>& set) {
-  std::vector<Override> out;
-  for (const auto& s : set) out.push_back(ParseOverride(s));
-  return out;
-}
-
 // The files `softbench run` writes into its folder (log.txt is the suite's, written by the
 // parent before the episode starts, so it does not count as an earlier run).
 const std::vector<std::string> kRunFiles = {"scenario.resolved.yaml", "meta.json", "steps.csv", "summary.json",
@@ -173,7 +167,9 @@ int ListCommand() {
 }
 
 int ResolveCommand(const std::string& scenario, const std::vector<std::string>& set) {
-  std::cout << ToYaml(LoadScenario(ResolveScenarioPath(scenario), ParseOverrides(set)));
+  std::vector<SourcedOverride> ov;
+  for (const auto& x : set) ov.push_back({x, "--set"});
+  std::cout << ToYaml(LoadScenarioWithSources(ResolveScenarioPath(scenario), ov));
   return 0;
 }
 

@@ -48,6 +48,9 @@ expect_error("negative timeout" "--timeout -1: expected seconds in \\[0, 1e6\\]"
 expect_error("infinite timeout" "--timeout inf" run T2.1 --timeout inf)
 expect_error("unknown subcommand" "unknown subcommand 'frobnicate'.*subcommands: run, suite" frobnicate)
 expect_error("typo subcommand" "did you mean 'sweep'" swep smoke)
+# A value from --set that the scenario rejects is reported against --set, not the file.
+expect_error("bad --set value" "^softbench: --set servo.gain=-1: servo.gain = -1: must be in \\(0, 100\\] \\(scenario .*T2.1.yaml\\)"
+             resolve T2.1 --set servo.gain=-1)
 # Found by the engine, not the scenario loader: named by the public key and attributed to --set.
 expect_error("engine check via --set" "^softbench: --set object.resolution=\\[3, 5, 2\\]: object.resolution\\[0\\] = 3: must be >= 8"
              run T3.1 --out ${OUT}/engine --set "object.resolution=[3, 5, 2]")
