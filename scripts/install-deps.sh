@@ -21,6 +21,8 @@ PACKAGES=(
   python3-matplotlib
   pybind11-dev python3-pybind11 python3-dev python3-numpy   # the Python API (python/): module + embedded controllers
   clang-14 libclang-rt-14-dev          # libFuzzer + ASan/UBSan runtimes: scripts/test.sh runs fuzz/ (scripts/fuzz.sh)
+  chromium                             # headless check of report.html (ctest bench_report_browser)
+  slurm-wlm munge                      # private single-node Slurm (scripts/slurm-smoke.sh, ctest bench_slurm_smoke)
 )
 
 missing=()

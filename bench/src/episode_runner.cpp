@@ -187,6 +187,8 @@ void EpisodeRunner::Grasp(bool regrasp) {
 void EpisodeRunner::Frame(const std::vector<Twist>& twists, StepRow* row) {
   // The servo loop checks the cap itself (to keep its summary); other phases end here.
   if (!in_servo_ && TimedOut()) throw EpisodeError("timeout", TimeoutMessage());
+  if (eo_.interrupted && eo_.interrupted())
+    throw EpisodeError("interrupted", fmt::format("interrupted at t = {:.2f} s (simulated)", time_));
   const SceneFrame f = scene_->Step(twists, frame_++);
   row->ms_sim = f.ms_sim;
   row->sim_status = sim::ToString(f.step.status);
@@ -237,6 +239,7 @@ void EpisodeRunner::Frame(const std::vector<Twist>& twists, StepRow* row) {
       tracking_rmse_.push_back(row->tracking_rmse);
     }
   if (have_star_) row->shape_rmse = Rms(truth_, truth_star_, &region_points_);
+  if (eo_.on_frame) eo_.on_frame({row->phase, static_cast<int>(frame_), time_, row->shape_rmse});
   for (const auto& [n, v] : row->diagnostics.values) {
     auto it = std::find_if(diag_values_.begin(), diag_values_.end(), [&](const auto& p) { return p.first == n; });
     if (it == diag_values_.end()) it = diag_values_.insert(diag_values_.end(), {n, {}});
@@ -450,6 +453,8 @@ void EpisodeRunner::WriteFigures() {
   // Objects on a table deform in its plane (T1.x): keep the camera's view; others from 30°.
   fig_.elevation_deg = s_.table.enabled ? 0.0 : 30.0;
   fig_.table_height = s_.table.height;
+  fig_.title = fmt::format("{} seed {}{}", s_.name, s_.seed, ctrl_name_ == "arap" ? "" : " (" + ctrl_name_ + ")");
+  fig_.final_caption = FinalCaption(summary_);
   std::vector<std::string> files;
   const std::string warn = WriteShapeFigures(dir_, fig_, &files);
   summary_["figures"] = files;

@@ -2,6 +2,7 @@
 // and writer in yaml_archive.h both walk it.
 #include "softbench/bench/scenario.h"
 
+#include <cctype>
 #include <fstream>
 #include <sstream>
 
@@ -318,7 +319,16 @@ Override ParseOverride(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
     throw std::invalid_argument("--set " + text + ": expected key.path=value");
-  return {text.substr(0, eq), text.substr(eq + 1)};
+  const std::string path = text.substr(0, eq);
+  // Every component named: "servo..gain" or ".servo.gain" must not silently mean servo.gain.
+  bool empty_part = path.front() == '.' || path.back() == '.' || path.find("..") != std::string::npos ||
+                    path.find(".[") != std::string::npos || path.find("[]") != std::string::npos;
+  for (char c : path) empty_part = empty_part || std::isspace(static_cast<unsigned char>(c));
+  if (empty_part)
+    throw std::invalid_argument(fmt::format("--set {}: key path '{}' has an empty or blank component; expected "
+                                            "names joined by '.' (indices as [i]), e.g. servo.gain=0.5",
+                                            text, path));
+  return {path, text.substr(eq + 1)};
 }
 
 int Scenario::MaxServoSteps() const {
@@ -396,9 +406,14 @@ void Scenario::Validate(const std::string& file) const {
   }
   if (r.kind == "nodes" && r.nodes.empty()) Bad(file, "servo.region.nodes", "[]", "list the lattice nodes to servo");
   const int nodes = lattice.nodes[0] * lattice.nodes[1] * lattice.nodes[2];
-  for (size_t i = 0; i < r.nodes.size(); ++i)
+  for (size_t i = 0; i < r.nodes.size(); ++i) {
     if (r.nodes[i] >= nodes)
       Bad(file, fmt::format("servo.region.nodes[{}]", i), r.nodes[i], fmt::format("must be < {} lattice nodes", nodes));
+    for (size_t j = 0; j < i; ++j)
+      if (r.nodes[j] == r.nodes[i])
+        Bad(file, fmt::format("servo.region.nodes[{}]", i), r.nodes[i],
+            fmt::format("duplicate of servo.region.nodes[{}]: list each lattice node once", j));
+  }
 
   const auto& c = camera;
   const Vec3d d = {c.target[0] - c.eye[0], c.target[1] - c.eye[1], c.target[2] - c.eye[2]};
@@ -505,6 +520,40 @@ Scenario LoadScenario(const std::string& file, const std::vector<Override>& over
   std::stringstream ss;
   ss << in.rdbuf();
   return ParseScenario(ss.str(), file, overrides);
+}
+
+namespace {
+// "FILE: rest" -> "rest" (messages of LoadScenario start with the file they were read from).
+std::string WithoutPrefix(const std::string& msg, const std::string& file) {
+  const std::string p = file + ": ";
+  return msg.rfind(p, 0) == 0 ? msg.substr(p.size()) : msg;
+}
+
+}  // namespace
+
+Scenario LoadScenarioWithSources(const std::string& path, const std::vector<SourcedOverride>& overrides) {
+  std::vector<Override> all;
+  for (const auto& o : overrides) all.push_back(ParseOverride(o.text));
+  try {
+    return LoadScenario(path, all);
+  } catch (const std::invalid_argument& whole) {
+    // The file alone fails: its own error. Otherwise name the first override that breaks it.
+    LoadScenario(path, {});
+    std::vector<Override> prefix;
+    for (size_t i = 0; i < overrides.size(); ++i) {
+      prefix.push_back(all[i]);
+      try {
+        LoadScenario(path, prefix);
+      } catch (const std::invalid_argument& e) {
+        std::string rest = WithoutPrefix(e.what(), path);
+        const std::string self = "--set " + all[i].path + "=" + all[i].value + ": ";
+        if (rest.rfind(self, 0) == 0) rest = rest.substr(self.size());
+        throw std::invalid_argument(
+            fmt::format("{} {}: {} (scenario {})", overrides[i].source, overrides[i].text, rest, path));
+      }
+    }
+    throw;
+  }
 }
 
 std::string ToYaml(const Scenario& scenario) {

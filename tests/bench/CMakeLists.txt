@@ -97,3 +97,41 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   softbench_add_test(test_large_rotation SOURCES test_large_rotation.cpp LIBS softbench::bench)
   target_compile_definitions(test_large_rotation PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 endif()
+
+# A strict command line: bad option values are usage errors naming option and value (exit 2),
+# --version prints the build's sha, `list` lists every kind of shipped file.
+add_test(NAME bench_cli_strict
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_strict
+                 -DBUILD_INFO=${CMAKE_BINARY_DIR}/generated/build_info.h -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_strict.cmake)
+set_tests_properties(bench_cli_strict PROPERTIES LABELS quick)
+
+# `softbench run` for a user: progress per phase, refusal / --force of an earlier run's folder,
+# SIGINT -> status interrupted with the partial files; meta.json's build sha.
+add_test(NAME bench_run_ux
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/run_ux
+                 -DBUILD_INFO=${CMAKE_BINARY_DIR}/generated/build_info.h -P ${CMAKE_CURRENT_SOURCE_DIR}/run_ux.cmake)
+set_tests_properties(bench_run_ux PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
+# rmse.png explains itself: episode title (never the temp folder), threshold, phases, first
+# crossing and sustained convergence marked; old summaries and nulls still plot (no simulation).
+add_test(NAME bench_plot_episode
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_episode_check.py ${PROJECT_SOURCE_DIR}/scripts
+                 ${CMAKE_CURRENT_BINARY_DIR}/plot_episode)
+set_tests_properties(bench_plot_episode PROPERTIES LABELS quick SKIP_RETURN_CODE 77)
+
+# report.html of a suite and of a sweep, opened from disk in headless chromium: every image
+# loads, the screenshot shows the figures (skipped with a message when chromium is missing).
+add_test(NAME bench_report_browser
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_check.py $<TARGET_FILE:softbench>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/report_suite.yaml ${CMAKE_CURRENT_BINARY_DIR}/report_browser
+                 ${PROJECT_SOURCE_DIR}/assets/sweeps/smoke.yaml)
+set_tests_properties(bench_report_browser PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1200)
+
+# Slurm for real: a private single-node Slurm (munged, slurmctld, slurmd on localhost) runs the
+# shipped sweep array script (2 shards of `smoke`) and the afterok merge; the merged table equals
+# an unsharded run's. Skipped only when slurm-wlm / munge are not installed; bounded waits.
+add_test(NAME bench_slurm_smoke
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-smoke.sh $<TARGET_FILE:softbench>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slurm_smoke)
+set_tests_properties(bench_slurm_smoke PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1100
+                     ENVIRONMENT "SLURM_SMOKE_TIMEOUT=900")

@@ -50,15 +50,28 @@ struct ServoProbeContext {
 };
 using ServoProbe = std::function<void(const ServoProbeContext&)>;
 
-/// Episode statuses (summary.json "status").
-///  converged: lattice RMSE over the servoed nodes < stop.threshold;
-///  stalled: no progress over stop.stall_window, or the servo-phase cap reached (stop.duration /
-///           stop.max_steps; message "servo-phase cap reached (N steps)");
-///  diverged: error grew beyond stop.diverge_factor × initial, or the simulation diverged;
-///  tracking_lost: the camera saw nothing of the object / the tracker failed;
+/// Episode statuses (summary.json "status"), decided from the ground truth:
+///  converged: the true shape RMSE of the servoed region < stop.threshold for stop.hold s;
+///  stalled: the controller stopped (done) and the true RMSE did not settle below the
+///           threshold within stop.hold of still grippers, or the servo-phase cap was reached
+///           (stop.duration / stop.max_steps; message "servo-phase cap reached (N steps)");
+///  diverged: the true RMSE grew beyond stop.diverge_factor × initial, or the simulation diverged;
+///  tracking_lost: the controller reported the object lost for 16 frames in a row;
 ///  timeout: the wall-time cap EpisodeOptions::max_wall_seconds was exceeded (checked once per
 ///           frame, any phase); steps.csv holds the frames run so far and summary.json is written.
-///  error: the episode could not run (the message says why).
+///  interrupted: EpisodeOptions::interrupted returned true (e.g. Ctrl-C on `softbench run`);
+///           checked once per frame, any phase; steps.csv holds the frames run so far.
+///  error: the episode could not run, or the controller failed (an exception, a non-finite twist,
+///           a wrong twist count; the message names the controller).
+
+/// What EpisodeOptions::on_frame sees after every frame (any phase).
+struct FrameProgress {
+  std::string phase;          ///< steps.csv `phase`
+  int frame = 0;              ///< frames run so far in the episode (1 = first)
+  double time = 0;            ///< simulated time since the episode started [s]
+  double shape_rmse_m = NAN;  ///< true shape RMSE (NaN before the desired shape is recorded)
+};
+
 struct EpisodeOptions {
   bool plots = true;    ///< call scripts/plot_episode.py (skipped with a warning if unavailable)
   bool verbose = false; ///< one line per servo frame on stderr
@@ -69,6 +82,11 @@ struct EpisodeOptions {
   /// Called at every servo frame before the controller step (e.g. `softbench jacobians`).
   /// Its cost is not counted in the servo timings. Exceptions end the episode (status error).
   ServoProbe servo_probe;
+  /// Polled once per frame in every phase; true ends the episode with status "interrupted"
+  /// (partial steps.csv kept, summary.json written). Empty = never.
+  std::function<bool()> interrupted;
+  /// Called after every frame (progress display). Empty = none.
+  std::function<void(const FrameProgress&)> on_frame;
 };
 
 /// Never throws for numerical outcomes (they become the status); throws std::invalid_argument
@@ -126,9 +144,10 @@ class Env {
 bool EpisodesAvailable();
 
 /// The stable summary.json skeleton (every key present, numbers null): scenario, seed,
-/// status, message, steps, lattice_rmse_m{initial,final}, shape_rmse_m{initial,final},
-/// tracking_rmse_m{mean,max}, time_to_threshold_s, steps_to_threshold, fps{tracking,servoing,total},
-/// jacobian, jacobian_sigma_min{mean,min}, servo_seconds, wall_seconds.
+/// status, message, steps, controller, estimate_rmse_m{initial,final}, shape_rmse_m{initial,final},
+/// tracking_rmse_m{mean,max}, time_to_threshold_s, time_to_converged_s, steps_to_threshold,
+/// fps{tracking,servoing,total}, jacobian, jacobian_sigma_min{mean,min}, servo_seconds, wall_seconds
+/// (results/README.md documents each).
 nlohmann::json EmptySummary(const Scenario& scenario);
 
 /// Writes scenario.resolved.yaml and meta.json into out_dir (first thing an episode does).
