@@ -8,7 +8,7 @@
 #                 and a failure reproduces. The seconds argument is then only a safety cap.
 #   otherwise     exploratory mode: random libFuzzer seed, for the given seconds, corpus kept in
 #                 build-fuzz/corpus/<target>/ between runs.
-# Needs clang-14 + libclang-rt-14-dev (scripts/install-deps.sh installs them).
+# Needs clang-14 + libclang-rt-14-dev (scripts/install-deps.sh --tests installs them).
 # Seeds: the shipped assets plus fuzz/seeds/<kind>/ (including inputs of bugs fuzzing found:
 # they rerun first on every run). Crashes go to build-fuzz/artifacts/<target>/.
 # Exit status: 0 = no crash, hang (-timeout), OOM (-rss_limit_mb) or sanitizer report. On a

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian package softbench needs to build, test and plot.
 # Idempotent and quiet: runs `apt-get update` once, and only when something is missing.
-# Usage (as root): scripts/install-deps.sh
+# Usage (as root): scripts/install-deps.sh [--tests]
+#   --tests  also what only the test suite needs (fuzzing toolchain, chromium, Slurm); the main
+#            job builds and runs the CLI and skips them.
 set -euo pipefail
 
 PACKAGES=(
@@ -20,10 +22,17 @@ PACKAGES=(
   libstb-dev
   python3-matplotlib
   pybind11-dev python3-pybind11 python3-dev python3-numpy   # the Python API (python/): module + embedded controllers
-  clang-14 libclang-rt-14-dev          # libFuzzer + ASan/UBSan runtimes: scripts/test.sh runs fuzz/ (scripts/fuzz.sh)
-  chromium                             # headless check of report.html (ctest bench_report_browser)
-  slurm-wlm munge                      # private single-node Slurm (scripts/slurm-smoke.sh, ctest bench_slurm_smoke)
 )
+if [ "${1:-}" = "--tests" ]; then
+  PACKAGES+=(
+    clang-14 libclang-rt-14-dev        # libFuzzer + ASan/UBSan runtimes: scripts/test.sh runs fuzz/ (scripts/fuzz.sh)
+    chromium                           # headless check of report.html (ctest bench_report_browser)
+    slurm-wlm munge                    # private single-node Slurm (scripts/slurm-smoke.sh, ctest bench_slurm_smoke)
+  )
+elif [ -n "${1:-}" ]; then
+  echo "install-deps: unknown argument '$1' (expected --tests or nothing)" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -18,7 +18,7 @@ limit=${SLURM_SMOKE_TIMEOUT:-900}
 deadline=$((SECONDS + limit))
 for p in munged slurmctld slurmd sbatch squeue scontrol sinfo scancel setpriv python3; do
   if ! command -v "$p" >/dev/null 2>&1; then
-    echo "SKIP: $p not found (apt-get install slurm-wlm munge; scripts/install-deps.sh installs them)"
+    echo "SKIP: $p not found (apt-get install slurm-wlm munge; scripts/install-deps.sh --tests installs them)"
     exit 77
   fi
 done

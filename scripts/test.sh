@@ -9,7 +9,7 @@
 # test fails. The fuzz run comes first so that ctest's summary closes the output.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
+bash scripts/install-deps.sh --tests
 bash scripts/build.sh
 fuzz_status=0
 fuzz_runs=${SOFTBENCH_FUZZ_RUNS:-20000}
