@@ -87,6 +87,11 @@ nlohmann::json EpisodeRunner::Run() {
     }
   } catch (const EpisodeError& e) {
     Fail(e.status, e.what());
+  } catch (const std::invalid_argument&) {
+    // The engine rejected the scenario (e.g. a gripper that grasps no node): a configuration
+    // error for the caller (the CLI exits 2 naming the key), not an episode outcome. Controller
+    // exceptions never get here: Call() turns them into EpisodeError.
+    throw;
   } catch (const std::exception& e) {
     Fail("error", e.what());
   }

@@ -100,6 +100,8 @@ json CollectSummary(const CellJob& j, const Running& r, int wstatus, double time
   Scenario s;
   s.name = fs::path(j.scenario_path).stem().string();
   s.seed = j.seed;
+  for (const auto& o : j.set)  // the controller the cell asked for (the tables group by it)
+    if (const Override ov = ParseOverride(o); ov.path == "controller.name") s.controller.name = ov.value;
   json sum = EmptySummary(s);
   if (r.timed_out)
     sum["message"] = fmt::format("episode overran its {} s wall-time cap by the grace period and was killed (see log.txt)", timeout);

@@ -72,16 +72,17 @@ if(NOT ok_out MATCHES "^softbench [0-9]+\\.[0-9]+" OR NOT ok_out MATCHES "git ${
 endif()
 
 expect_ok("list" list)
-foreach(want "Scenarios" "T2.1" "Suites" "ci " "Sweeps" "smoke" "stiffness-paper" "Jacobian studies" "grippers" "Demos")
+foreach(want "Scenarios" "T2.1" "Suites" "ci " "Sweeps" "smoke" "stiffness-paper" "Jacobian studies" "grippers" "Demos"
+             "Controllers" "arap" "pose-replay" "adaptive" "python")
   if(NOT ok_out MATCHES "${want}")
     message(FATAL_ERROR "softbench list lacks '${want}':\n${ok_out}")
   endif()
 endforeach()
-# Only section headers ("Title:") and indented entries.
+# Only section headers ("Title:"), indented entries and (controllers) their indented options.
 string(REPLACE ";" "<semicolon>" text "${ok_out}")
 string(REPLACE "\n" ";" lines "${text}")
 foreach(l IN LISTS lines)
-  if(NOT l STREQUAL "" AND NOT l MATCHES "^  [^ ]" AND NOT l MATCHES ":$")
+  if(NOT l STREQUAL "" AND NOT l MATCHES "^  [^ ]" AND NOT l MATCHES "^    [^ ]" AND NOT l MATCHES ":$")
     message(FATAL_ERROR "softbench list: stray line '${l}'")
   endif()
 endforeach()

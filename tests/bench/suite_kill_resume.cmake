@@ -54,7 +54,7 @@ if(NOT rc EQUAL 0)
 endif()
 csv_without(${OUT}/ref/summary.csv ref "${timing_columns}")
 count_cells(${OUT}/ref total temps)
-if(NOT total EQUAL 3 OR NOT ref MATCHES "\nsheet,3,")
+if(NOT total EQUAL 3 OR NOT ref MATCHES "\nsheet,arap,3,")
   message(FATAL_ERROR "reference suite: ${total} episodes, table:\n${ref}")
 endif()
 

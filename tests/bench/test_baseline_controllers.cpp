@@ -20,14 +20,25 @@ std::vector<std::string> Ci(std::vector<std::string> extra) {
 
 }  // namespace
 
-TEST_CASE("pose-replay converges on every T2.x / T3.x task (ci settings)", "[slow][controller]") {
-  for (const char* task : {"T2.1", "T2.2", "T2.3", "T2.4", "T2.5", "T2.6", "T3.1", "T3.2", "T3.3", "T3.4"}) {
+// T2.4 changes the grasp points between the desired and the initial phase: the poses that made
+// the desired shape hold other points of the sheet, so replaying them cannot reproduce it (below).
+TEST_CASE("pose-replay converges on every T2.x / T3.x task with one grasp (ci settings)", "[slow][controller]") {
+  for (const char* task : {"T2.1", "T2.2", "T2.3", "T2.5", "T2.6", "T3.1", "T3.2", "T3.3", "T3.4"}) {
     const nlohmann::json j = sb::bench::testing::RunShipped(task, Ci({"controller.name=pose-replay"}), "pose-replay");
     INFO(task << ": " << j.dump(2));
     CHECK(j["status"] == "converged");
     CHECK(j["privileged"] == true);
     CHECK(j["shape_rmse_m"]["final"].get<double>() < 0.005);
   }
+}
+
+TEST_CASE("pose-replay cannot reach T2.4's desired shape after the regrasp", "[slow][controller]") {
+  // Measured (ci settings, seed 1): stalled, true RMSE ~46 -> ~101 mm: the old poses with the new
+  // grasp points bend the sheet the wrong way.
+  const nlohmann::json j = sb::bench::testing::RunShipped("T2.4", Ci({"controller.name=pose-replay"}), "pose-replay-24");
+  INFO(j.dump(2));
+  CHECK(j["status"] != "converged");
+  CHECK(j["shape_rmse_m"]["final"].get<double>() > 0.02);
 }
 
 TEST_CASE("pose-replay with a vanishing gain does not converge (negative control)", "[slow][controller]") {

@@ -316,3 +316,13 @@ TEST_CASE("Env: the same seed gives the same observations, another seed others",
   // The twist moved gripper 0 by 0.01 m/s for 5 frames.
   CHECK((a.back().obs.X_WG[0].translation() - a[0].obs.X_WG[0].translation()).x() == Approx(0.05 / 30).margin(1e-9));
 }
+
+TEST_CASE("a gripper that grasps no node is a configuration error naming the key, not an episode", "[bench][controller]") {
+  const std::string dir = Dir("nonode");
+  CHECK_THROWS_WITH(RunEpisode(Short({"grippers.0.radius=0.0001"}), dir, Quiet()),
+                    Catch::Contains("radius") && Catch::Contains("grasps no node"));
+  // Control: the same scenario with the shipped radius runs.
+  CHECK(RunEpisode(Short({"stop.duration=0.1"}), dir + "-ok", Quiet())["status"] != "error");
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(dir + "-ok");
+}

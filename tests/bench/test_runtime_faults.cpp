@@ -133,11 +133,17 @@ TEST_CASE("fault: absurd stiffness diverges in Bullet -> diverged, no NaN", "[be
                                                           Catch::Contains("speed"));
 }
 
-TEST_CASE("fault: servo region impossible on the lattice -> error status, step cap -> stalled", "[bench][faults][slow]") {
-  // 100 sections along a 6-node lattice axis: known only once the lattice is built.
-  const Out o = Run("region", {"servo.region.kind=sections", "servo.region.of=100", "servo.region.sections=[100]"});
-  CheckRecorded(o, "error", "servo.region");
-  CHECK_THAT(o.summary["message"].get<std::string>(), Catch::Contains("100"));
+TEST_CASE("fault: servo region impossible on the lattice -> configuration error, step cap -> stalled", "[bench][faults][slow]") {
+  // 100 sections along a 6-node lattice axis: known only once the lattice is built. A
+  // configuration error found at run time is the caller's (the CLI exits 2), not an episode.
+  const Scenario s = ParseScenario(
+      kTiny, "tiny.yaml",
+      {ParseOverride("servo.region.kind=sections"), ParseOverride("servo.region.of=100"), ParseOverride("servo.region.sections=[100]")});
+  const fs::path dir = fs::temp_directory_path() / fmt::format("softbench-faults-{}-region", getpid());
+  EpisodeOptions eo;
+  eo.plots = false;
+  CHECK_THROWS_WITH(RunEpisode(s, dir.string(), eo), Catch::Contains("servo.region") && Catch::Contains("100"));
+  fs::remove_all(dir);
   // The step cap is a status too.
   const Out c = Run("cap", {"stop.max_steps=2"});
   CheckRecorded(c, "stalled", "servo-phase cap reached (2 steps)");
