@@ -2,6 +2,7 @@
 // its header and an "error" summary that says what is missing.
 #include "softbench/bench/episode.h"
 #include "softbench/bench/results_io.h"
+#include "softbench/controller/controller.h"
 
 #include <stdexcept>
 
