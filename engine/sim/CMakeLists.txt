@@ -5,6 +5,7 @@ add_library(softbench_sim
   src/object_mesh.cpp
   src/surface_sampler.cpp
   src/world.cpp
+  src/step_matrix.cpp
   src/sag_study.cpp
 )
 add_library(softbench::sim ALIAS softbench_sim)

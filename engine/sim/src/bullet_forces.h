@@ -1,13 +1,14 @@
 #pragma once
-// Private (includes Bullet). Custom deformable forces and a solver with tunable Krylov
-// settings; see ../shared/notes/bullet-ground-truth.md §3.2, §3.3, §3.5 for why.
-#include <BulletSoftBody/btDeformableBodySolver.h>
+// Private (includes Bullet). Custom deformable forces; see
+// ../shared/notes/bullet-ground-truth.md §3.2, §3.3 for why. Each also adds its Jacobians to
+// the assembled step matrix (step_matrix.h) that preconditions Bullet's CG.
 #include <BulletSoftBody/btDeformableLagrangianForce.h>
 
 #include <cmath>
 #include <vector>
 
 #include "softbench/sim/object_mesh.h"
+#include "step_matrix.h"
 
 namespace sb::sim::detail {
 
@@ -19,9 +20,15 @@ constexpr int kTablePenaltyForceType = 102;
 /// f = −c·m·v on free nodes. Bullet's m_cfg.drag is discarded in the implicit path, and
 /// its own damping only damps relative motion, so a swinging body would take tens of
 /// seconds to settle. Mass damping does not move equilibria.
-class MassDampingForce : public btDeformableLagrangianForce {
+class MassDampingForce : public btDeformableLagrangianForce, public StepCholeskyPreconditioner::Contributor {
  public:
   explicit MassDampingForce(btScalar c) : c_(c) {}
+  void AddToStepMatrix(btScalar dt, StepMatrix& A) const override {  // dt·c·m
+    for (int i = 0; i < m_softBodies[0]->m_nodes.size(); ++i) {
+      const btSoftBody::Node& n = m_softBodies[0]->m_nodes[i];
+      if (n.m_im > 0) A.AddToDiagonal(n.index, Eigen::Vector3d::Constant(dt * c_ / n.m_im));
+    }
+  }
   void addScaledForces(btScalar s, TVStack& f) override { addScaledDampingForce(s, f); }
   void addScaledExplicitForce(btScalar, TVStack&) override {}
   void addScaledDampingForce(btScalar s, TVStack& f) override {
@@ -59,10 +66,38 @@ class MassDampingForce : public btDeformableLagrangianForce {
 /// Hessian, whose geometric term is negative under compression, so CG meets negative
 /// curvature and stiff springs explode (notes §3.3). Forces are unchanged; only the
 /// Newton matrix is made positive semi-definite.
-class ClampedSpringForce : public btDeformableLagrangianForce {
+class ClampedSpringForce : public btDeformableLagrangianForce, public StepCholeskyPreconditioner::Contributor {
  public:
   ClampedSpringForce(std::vector<Spring> springs, btScalar ks, btScalar kb, btScalar kd)
       : springs_(std::move(springs)), ks_(ks), kb_(kb), kd_(kd) {}
+
+  // The differentials below as blocks: dt²·k·[(1 − geo) d dᵀ + geo I] (at q) and dt·kd·e eᵀ
+  // (at x), on (a, a), (b, b) and minus on (a, b), (b, a).
+  void AddToStepMatrix(btScalar dt, StepMatrix& A) const override {
+    const auto& N = m_softBodies[0]->m_nodes;
+    for (const Spring& sp : springs_) {
+      const btSoftBody::Node& a = N[sp.a];
+      const btSoftBody::Node& b = N[sp.b];
+      Mat3d K = Mat3d::Zero();
+      const btVector3 e = a.m_q - b.m_q;
+      const btScalar len = e.norm();
+      if (len > SIMD_EPSILON) {
+        const Eigen::Vector3d d(e.x() / len, e.y() / len, e.z() / len);
+        const btScalar geo = btMax(btScalar(0), (len - sp.rest_length) / len);
+        K = (dt * dt * k(sp)) * ((1 - geo) * d * d.transpose() + geo * Mat3d::Identity());
+      }
+      const btVector3 ex = b.m_x - a.m_x;
+      if (ex.norm() > SIMD_EPSILON) {
+        const btVector3 u = ex.normalized();
+        const Eigen::Vector3d dir(u.x(), u.y(), u.z());
+        K += (dt * kd_) * dir * dir.transpose();
+      }
+      A.Block(A.BlockId(a.index, a.index)) += K;
+      A.Block(A.BlockId(b.index, b.index)) += K;
+      A.Block(A.BlockId(a.index, b.index)) -= K;
+      A.Block(A.BlockId(b.index, a.index)) -= K;
+    }
+  }
 
   void addScaledForces(btScalar s, TVStack& f) override {
     addScaledDampingForce(s, f);
@@ -164,10 +199,18 @@ class ClampedSpringForce : public btDeformableLagrangianForce {
 ///   friction f_t = −μ·f_n·v_t / (|v_t| + ε)  (regularised Coulomb, coefficient lagged)
 /// Replaces Bullet's rigid-soft SDF contact, which exploded (free-node speeds of 1e3–1e5
 /// m/s within 10 steps) as soon as a gripper dragged the tet rope across the table.
-class TablePenaltyForce : public btDeformableLagrangianForce {
+class TablePenaltyForce : public btDeformableLagrangianForce, public StepCholeskyPreconditioner::Contributor {
  public:
   TablePenaltyForce(btScalar height, btScalar k, btScalar w, btScalar mu, btScalar eps)
       : h_(height), k_(k), w_(w), mu_(mu), eps_(eps) {}
+  void AddToStepMatrix(btScalar dt, StepMatrix& A) const override {  // dt·c_friction in x, y; dt²·k_n in z
+    for (int i = 0; i < Nodes().size(); ++i) {
+      const btSoftBody::Node& n = Nodes()[i];
+      if (n.m_im <= 0) continue;
+      const btScalar c = dt * Friction(n);
+      A.AddToDiagonal(n.index, Eigen::Vector3d(c, c, dt * dt * NormalStiffness(n.m_q.z())));
+    }
+  }
   void addScaledForces(btScalar s, TVStack& f) override {
     addScaledExplicitForce(s, f);
     addScaledDampingForce(s, f);
@@ -228,22 +271,6 @@ class TablePenaltyForce : public btDeformableLagrangianForce {
     return mu_ * Normal(n.m_q.z()) / (Tangential(n.m_vn).norm() + eps_);
   }
   btScalar h_, k_, w_, mu_, eps_;
-};
-
-/// Exposes the protected Newton/Krylov settings. Bullet's default CG tolerance
-/// (SIMD_EPSILON) is never reached in double precision: every step would run 300 iterations.
-class TunableDeformableSolver : public btDeformableBodySolver {
- public:
-  void SetNewton(int iterations, btScalar tol) {
-    m_maxNewtonIterations = iterations;
-    m_newtonTolerance = tol;
-  }
-  void SetKrylov(int max_iterations, btScalar cg_tol, btScalar cr_tol) {
-    m_cg.m_maxIterations = max_iterations;
-    m_cg.m_tolerance = cg_tol;
-    m_cr.m_maxIterations = max_iterations;
-    m_cr.m_tolerance = cr_tol;
-  }
 };
 
 }  // namespace sb::sim::detail

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "bullet_forces.h"
+#include "bullet_solver.h"
 #include "softbench/common/check.h"
 
 namespace sb::sim {
@@ -113,6 +114,7 @@ struct SimWorld::Impl {
   std::unique_ptr<btDeformableMultiBodyDynamicsWorld> world;
   std::unique_ptr<btSoftBody> body;
   std::vector<std::unique_ptr<btDeformableLagrangianForce>> forces;
+  std::unique_ptr<detail::StepCholeskyPreconditioner> preconditioner;
 
   std::vector<Gripper> grippers;
   std::vector<int> holder;  // per node: gripper id or −1
@@ -126,6 +128,7 @@ struct SimWorld::Impl {
   std::string diverged_message;
   double t = 0.0;
   long steps = 0;
+  long own_steps = 0;  // steps of this world (steps also counts those of a cloned source)
 
   Impl(const ObjectSpec& s, const WorldOptions& o) : spec(s), opt(o) {
     opt.Validate();
@@ -177,8 +180,8 @@ struct SimWorld::Impl {
     // Links: our forces do not use them, but Bullet's contact code builds its node tree
     // bottom-up from link adjacency and never terminates without it (measured: a hang in
     // btSoftBody::rebuildNodeTree once the table enables SDF contact).
+    std::set<std::pair<int, int>> edges;  // also the step matrix's pattern
     {
-      std::set<std::pair<int, int>> edges;
       auto edge = [&](int a, int b) { edges.insert({std::min(a, b), std::max(a, b)}); };
       for (int t = 0; t < mesh.NumTets(); ++t)
         for (int i = 0; i < 4; ++i)
@@ -206,6 +209,7 @@ struct SimWorld::Impl {
 
     AddForce(std::make_unique<btDeformableGravityForce>(g));
     const Material& mat = spec.material;
+    detail::StepMatrixTerms terms;
     if (tet) {
       const double E = mat.youngs_modulus, nu = mat.poisson_ratio;
       const double mu = E / (2 * (1 + nu)), lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
@@ -213,6 +217,8 @@ struct SimWorld::Impl {
         AddForce(std::make_unique<btDeformableLinearElasticityForce>(mu, lambda, 0.0, mat.elastic_damping));
       else  // Smith et al.'s stable NH linearises to (¾μ, λ − ⅝μ): invert that (notes §3.4)
         AddForce(std::make_unique<btDeformableNeoHookeanForce>(4.0 / 3.0 * mu, lambda + 5.0 / 6.0 * mu, 0.0));
+      // the preconditioner takes NH as its linearisation, i.e. LE with (μ, λ), undamped
+      terms = {true, mu, lambda, 0.0, mat.model == ElasticModel::kLinearElasticity ? mat.elastic_damping : 0.0};
     } else {
       AddForce(std::make_unique<detail::ClampedSpringForce>(mesh.springs, mat.stretch_stiffness, mat.bend_stiffness,
                                                             mat.spring_damping));
@@ -222,6 +228,14 @@ struct SimWorld::Impl {
     if (opt.table.enabled)
       AddForce(std::make_unique<detail::TablePenaltyForce>(opt.table.height + opt.table.margin, opt.table.stiffness,
                                                           1e-4, opt.table.friction, opt.table.slip_speed));
+    if (opt.cg_preconditioner == CgPreconditioner::kStepCholesky) {
+      preconditioner = std::make_unique<detail::StepCholeskyPreconditioner>(
+          psb, terms, std::vector<std::pair<int, int>>(edges.begin(), edges.end()));
+      for (const auto& f : forces)
+        if (const auto* c = dynamic_cast<const detail::StepCholeskyPreconditioner::Contributor*>(f.get()))
+          preconditioner->AddContributor(c);
+      deformable_solver->SetPreconditioner(preconditioner.get());
+    }
 
     holder.assign(N, -1);
     x = mesh.rest_nodes_W;
@@ -281,6 +295,7 @@ struct SimWorld::Impl {
     }
     t += dt;
     ++steps;
+    ++own_steps;
     ReadBack();
   }
 
@@ -584,6 +599,17 @@ const ObjectMesh& SimWorld::mesh() const { return impl_->mesh; }
 const Points& SimWorld::NodePositions() const { return impl_->x; }
 const Points& SimWorld::NodeVelocities() const { return impl_->v; }
 double SimWorld::MaxFreeSpeed() const { return impl_->MaxFreeSpeed(); }
+
+SolverStats SimWorld::solver_stats() const {
+  const detail::KrylovCounts& c = impl_->deformable_solver->counts();
+  SolverStats s;
+  s.steps = impl_->own_steps;
+  s.cg_solves = c.solves;
+  s.cg_iterations = c.iterations;
+  s.cg_capped = c.capped;
+  s.cg_cap = impl_->opt.CgIterationsFor(impl_->spec.kind);
+  return s;
+}
 
 TriangleMesh SimWorld::SurfaceMesh() const {
   const Impl& I = *impl_;

@@ -50,6 +50,15 @@ struct DivergenceOptions {
   void Validate(const std::string& prefix = "divergence") const;
 };
 
+/// Preconditioner of Bullet's CG (the Krylov solve of each implicit step).
+///  - kNone: Bullet's own, which is the identity (its mass preconditioner is never set up).
+///    The rope and the paper then ran into the 300-iteration cap every step.
+///  - kStepCholesky: the step's matrix M + dt·D + dt²·K assembled from the same forces and
+///    factored (sparse LDLᵀ) every step. Bullet's CG, operator and tolerance are unchanged,
+///    so the step solves the same equations; it only needs 1–3 iterations to reach the
+///    tolerance instead of stopping at the cap short of it.
+enum class CgPreconditioner { kNone, kStepCholesky };
+
 struct WorldOptions {
   double dt = 1.0 / 120.0;              ///< step [s]; equilibria do not depend on it (notes §5.1)
   Vec3 gravity_W = Vec3(0, 0, -9.81);   ///< [m/s²]
@@ -59,6 +68,7 @@ struct WorldOptions {
   /// its equilibrium (sag 8.68 vs 9.23 mm) and the paper cantilever 4 % off; 300 is within
   /// 0.3 % of 600. For the foam block 100 and 300 agree to 0.2 % and 100 is cheaper.
   int cg_max_iterations = 0;
+  CgPreconditioner cg_preconditioner = CgPreconditioner::kStepCholesky;
   TableOptions table;
   DivergenceOptions divergence;
   void Validate(const std::string& prefix = "world") const;
@@ -76,6 +86,16 @@ struct SettleOptions {
   double window_tol = 5e-5;  ///< [m] (0.5 mm/s mean: catches creep a speed test misses)
   double max_time = 20.0;    ///< simulated-time cap [s] → kNotSettled
   void Validate(const std::string& prefix = "settle") const;
+};
+
+/// CG work of this world since construction (not copied by Clone). Diagnostics only.
+struct SolverStats {
+  long steps = 0;          ///< steps taken
+  long cg_solves = 0;      ///< Krylov solves (one per step with one Newton iteration)
+  long cg_iterations = 0;  ///< summed over the solves
+  long cg_capped = 0;      ///< solves that stopped at the iteration cap (not converged)
+  int cg_cap = 0;          ///< the cap in use (WorldOptions::CgIterationsFor)
+  double IterationsPerSolve() const { return cg_solves > 0 ? double(cg_iterations) / double(cg_solves) : 0.0; }
 };
 
 enum class SimStatus { kOk, kNotSettled, kDiverged };
@@ -175,6 +195,7 @@ class SimWorld {
   Points Evaluate(const std::vector<SurfaceSample>& samples) const;
   /// Max free-node speed [m/s] (grasped nodes excluded).
   double MaxFreeSpeed() const;
+  SolverStats solver_stats() const;
   /// Overwrites node positions and velocities (e.g. perturbing for finite differences).
   /// Grasped nodes are left on their grippers. The new state is checked like a step
   /// result: if it is runaway or has too many inverted tets, status() becomes kDiverged
