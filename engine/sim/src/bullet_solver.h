@@ -3,6 +3,8 @@
 // settings, an optional preconditioner for its CG, and iteration counts.
 #include <BulletSoftBody/btDeformableBodySolver.h>
 
+#include <algorithm>
+
 #include "step_matrix.h"
 
 namespace sb::sim::detail {
@@ -12,6 +14,7 @@ struct KrylovCounts {
   long solves = 0;      ///< CG solves (one per Newton iteration per step)
   long iterations = 0;  ///< CG iterations summed over the solves
   long capped = 0;      ///< solves that stopped at the iteration cap
+  long factorizations = 0;  ///< step-matrix factorisations (preconditioner only)
 };
 
 /// Exposes the protected Newton/Krylov settings. Bullet's default CG tolerance
@@ -19,9 +22,9 @@ struct KrylovCounts {
 ///
 /// The implicit step is Bullet's own loop (btDeformableBodySolver::solveDeformableConstraints,
 /// implicit, no line search: same calls in the same order), with two additions: it counts
-/// CG iterations, and, if a preconditioner is set, it rebuilds it once the Newton iterate's
-/// state (q, corotations) is updated and lets Bullet's CG use it instead of the identity it
-/// would use.
+/// CG iterations, and, if a preconditioner is set, Bullet's CG uses it instead of the
+/// identity it would use; it is prepared (kept or refactored, see step_matrix.h) once the
+/// Newton iterate's state (q, corotations) is updated.
 class TunableDeformableSolver : public btDeformableBodySolver {
  public:
   void SetNewton(int iterations, btScalar tol) {
@@ -36,7 +39,11 @@ class TunableDeformableSolver : public btDeformableBodySolver {
   }
   /// nullptr → Bullet's choice (identity in practice).
   void SetPreconditioner(StepCholeskyPreconditioner* p) { preconditioner_ = p; }
-  const KrylovCounts& counts() const { return counts_; }
+  KrylovCounts counts() const {
+    KrylovCounts c = counts_;
+    if (preconditioner_) c.factorizations = preconditioner_->factorizations();
+    return c;
+  }
 
   // Bullet calls this every step (world reinitialize) with its mass preconditioner.
   void setPreconditioner(int opt) override {
@@ -63,11 +70,9 @@ class TunableDeformableSolver : public btDeformableBodySolver {
       m_objective->computeResidual(dt, m_residual);
       if (m_objective->computeNorm(m_residual) < m_newtonTolerance && i > 0) break;
       m_objective->applyDynamicFriction(m_residual);
-      if (preconditioner_) preconditioner_->Update(dt);  // on failure it acts as the identity
-      const int it = m_cg.solve(*m_objective, m_ddv, m_residual, false);
+      const int it = Solve(dt);
       ++counts_.solves;
       counts_.iterations += it;
-      if (it >= m_cg.m_maxIterations) ++counts_.capped;
       updateDv();
       for (int j = 0; j < m_numNodes; ++j) {
         m_ddv[j].setZero();
@@ -78,6 +83,28 @@ class TunableDeformableSolver : public btDeformableBodySolver {
   }
 
  private:
+  // A kept factor that needs more than this many iterations is replaced (fresh factors
+  // solve in 1; kept ones took 2–3 on every object, measured).
+  static constexpr int kKeptFactorIterations = 4;
+
+  // One Krylov solve of m_ddv; returns its iterations and counts a capped solve.
+  int Solve(btScalar dt) {
+    const int cap = m_cg.m_maxIterations;
+    int it = 0;
+    if (preconditioner_ && !preconditioner_->Prepare(dt)) {  // try the kept factor first
+      m_cg.m_maxIterations = std::min(cap, kKeptFactorIterations);
+      it = m_cg.solve(*m_objective, m_ddv, m_residual, false);
+      m_cg.m_maxIterations = cap;
+      const bool ok = it < std::min(cap, kKeptFactorIterations);
+      preconditioner_->KeptFactorResult(ok);
+      if (ok) return it;
+      preconditioner_->Refactor(dt);  // then continue from where it got
+    }
+    const int more = m_cg.solve(*m_objective, m_ddv, m_residual, false);
+    if (more >= cap) ++counts_.capped;
+    return it + more;
+  }
+
   StepCholeskyPreconditioner* preconditioner_ = nullptr;
   KrylovCounts counts_;
 };

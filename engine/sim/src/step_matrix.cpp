@@ -139,7 +139,24 @@ void StepCholeskyPreconditioner::AddTets(btScalar dt) {
   }
 }
 
-bool StepCholeskyPreconditioner::Update(btScalar dt) {
+bool StepCholeskyPreconditioner::Prepare(btScalar dt) {
+  const int N = A_.NumNodes();
+  for (int i = 0; i < N; ++i) held_[static_cast<size_t>(i)] = body_->m_nodes[i].m_im == 0;
+  ++age_;
+  if (fresh_only_ > 0) --fresh_only_;
+  else if (factorizations_ > 0 && held_ == factored_held_ && dt == factored_dt_) return false;
+  Refactor(dt);
+  return true;
+}
+
+void StepCholeskyPreconditioner::KeptFactorResult(bool ok) {
+  // Measured: kept factors fail at age 1 on every step of the hanging cloth, never on the
+  // tet bodies (which keep them for 3–10 steps). Trying costs up to the budget each time.
+  constexpr int kFreshOnlySolves = 16;
+  if (!ok && age_ <= 1) fresh_only_ = kFreshOnlySolves;
+}
+
+bool StepCholeskyPreconditioner::Refactor(btScalar dt) {
   A_.SetZero();
   const int N = A_.NumNodes();
   const double alpha = terms_.tets ? dt * terms_.damping_alpha : 0.0;
@@ -150,14 +167,33 @@ bool StepCholeskyPreconditioner::Update(btScalar dt) {
   }
   if (terms_.tets) AddTets(dt);
   for (const Contributor* c : contributors_) c->AddToStepMatrix(dt, A_);
-  const auto& S = A_.Scalar(held_);
+  factored_ = A_.Scalar(held_);
+  factored_held_ = held_;
+  factored_dt_ = dt;
+  age_ = 0;
+  Factor();
+  return ok_;
+}
+
+void StepCholeskyPreconditioner::CopyFrom(const StepCholeskyPreconditioner& o) {
+  SB_CHECK(o.A_.NumNodes() == A_.NumNodes());
+  if (o.factorizations_ == 0) return;
+  factored_ = o.factored_;
+  factored_held_ = o.factored_held_;
+  factored_dt_ = o.factored_dt_;
+  age_ = o.age_;
+  fresh_only_ = o.fresh_only_;
+  Factor();
+}
+
+void StepCholeskyPreconditioner::Factor() {
   if (!analysed_) {
-    ldlt_.analyzePattern(S);
+    ldlt_.analyzePattern(factored_);
     analysed_ = true;
   }
-  ldlt_.factorize(S);
+  ldlt_.factorize(factored_);
   ok_ = ldlt_.info() == Eigen::Success;
-  return ok_;
+  ++factorizations_;
 }
 
 void StepCholeskyPreconditioner::operator()(const TVStack& x, TVStack& b) {

@@ -13,14 +13,19 @@
 // StepMatrix assembles the same A as 3×3 node blocks on the fixed node-adjacency pattern,
 // from the same data Bullet's forces use (corotation, Dm⁻¹ and volume per tet; our springs,
 // damping and table). StepCholeskyPreconditioner factors it (Eigen simplicial LDLᵀ, AMD
-// order, pattern analysed once) every step and applies P⁻¹ inside Bullet's CG. Bullet's
-// own operator and tolerance still define the solution; the preconditioner only changes how
-// many iterations reach it (1–3 instead of ≥ 100). A term assembled only approximately
-// (Neo-Hookean, approximated by its small-strain corotated linearisation) costs iterations,
-// never accuracy.
+// order, pattern analysed once) and applies P⁻¹ inside Bullet's CG. Bullet's own operator
+// and tolerance still define the solution; the preconditioner only changes how many
+// iterations reach it. A term assembled only approximately (Neo-Hookean, approximated by
+// its small-strain corotated linearisation) costs iterations, never accuracy.
 //
-// Stateless across steps (rebuilt from the current state every step), so clones continue
-// bit-identically and results do not depend on history.
+// The factor is reused across steps while it stays good: A changes slowly (rotations,
+// spring directions), and a factor from a few steps back still solves in 2–3 iterations,
+// while factoring costs ~25 iterations' worth on the 3-D foam bodies. The solver (see
+// bullet_solver.h) first tries the kept factor with a small iteration budget; if that does
+// not reach the tolerance it refactors at the current state and finishes the solve from
+// where it got. The factor is also rebuilt when the held node set changes. The kept factor
+// is state: Snapshot/CopyFrom carry it to a clone (refactored from the same matrix values,
+// hence bit-identical), so clones continue bit-identically.
 #include <BulletSoftBody/btSoftBody.h>
 // btPreconditioner.h is not self-contained: it needs these three
 #include <BulletSoftBody/btDeformableContactProjection.h>
@@ -91,9 +96,19 @@ class StepCholeskyPreconditioner : public Preconditioner {
                              const std::vector<std::pair<int, int>>& extra_pairs);
 
   void AddContributor(const Contributor* c) { contributors_.push_back(c); }
+  /// Before a solve: refactors if there is no factor yet, it was made for another held
+  /// node set or dt, or kept factors have recently failed one step after being made (the
+  /// body changes too fast for keeping them: the hanging cloth). Returns true if the factor
+  /// is of the current state.
+  bool Prepare(btScalar dt);
+  /// After a solve that tried the kept factor: whether it reached the tolerance in budget.
+  void KeptFactorResult(bool ok);
   /// Assembles A at the body's current state (q, corotations, masses) and factors it.
   /// Returns false (and acts as the identity) if the factorisation fails.
-  bool Update(btScalar dt);
+  bool Refactor(btScalar dt);
+  /// Makes this factor the one `o` holds (same matrix values → bit-identical factor).
+  void CopyFrom(const StepCholeskyPreconditioner& o);
+  long factorizations() const { return factorizations_; }
 
   // Preconditioner
   void operator()(const TVStack& x, TVStack& b) override;
@@ -103,6 +118,7 @@ class StepCholeskyPreconditioner : public Preconditioner {
 
  private:
   void AddTets(btScalar dt);
+  void Factor();
 
   btSoftBody* body_;
   StepMatrixTerms terms_;
@@ -111,6 +127,13 @@ class StepCholeskyPreconditioner : public Preconditioner {
   std::vector<std::array<int, 16>> tet_blocks_;        // per tet: block ids (a, c), a-major
   std::vector<const Contributor*> contributors_;
   std::vector<char> held_;
+  // the matrix the factor was made from, and for which held set and dt
+  Eigen::SparseMatrix<double> factored_;
+  std::vector<char> factored_held_;
+  btScalar factored_dt_ = 0;
+  long factorizations_ = 0;
+  int age_ = 0;         // solves since the factor was made
+  int fresh_only_ = 0;  // solves left that refactor without trying the kept factor
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
   bool analysed_ = false, ok_ = false;
   Eigen::VectorXd rhs_, sol_;

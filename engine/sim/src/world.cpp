@@ -439,6 +439,7 @@ struct SimWorld::Impl {
       d.m_splitv = s.m_splitv;
       SetHeld(i, holder[i] >= 0);
     }
+    if (preconditioner && o.preconditioner) preconditioner->CopyFrom(*o.preconditioner);  // the kept factor
     x = o.x;
     v = o.v;
     tube_t0 = o.tube_t0;
@@ -601,12 +602,13 @@ const Points& SimWorld::NodeVelocities() const { return impl_->v; }
 double SimWorld::MaxFreeSpeed() const { return impl_->MaxFreeSpeed(); }
 
 SolverStats SimWorld::solver_stats() const {
-  const detail::KrylovCounts& c = impl_->deformable_solver->counts();
+  const detail::KrylovCounts c = impl_->deformable_solver->counts();
   SolverStats s;
   s.steps = impl_->own_steps;
   s.cg_solves = c.solves;
   s.cg_iterations = c.iterations;
   s.cg_capped = c.capped;
+  s.factorizations = c.factorizations;
   s.cg_cap = impl_->opt.CgIterationsFor(impl_->spec.kind);
   return s;
 }

@@ -54,9 +54,10 @@ struct DivergenceOptions {
 ///  - kNone: Bullet's own, which is the identity (its mass preconditioner is never set up).
 ///    The rope and the paper then ran into the 300-iteration cap every step.
 ///  - kStepCholesky: the step's matrix M + dt·D + dt²·K assembled from the same forces and
-///    factored (sparse LDLᵀ) every step. Bullet's CG, operator and tolerance are unchanged,
-///    so the step solves the same equations; it only needs 1–3 iterations to reach the
-///    tolerance instead of stopping at the cap short of it.
+///    factored (sparse LDLᵀ); the factor is kept while it still solves in a few iterations
+///    and rebuilt when it does not. Bullet's CG, operator and tolerance are unchanged, so
+///    the step solves the same equations; it needs 1–4 iterations to reach the tolerance
+///    instead of stopping at the cap short of it.
 enum class CgPreconditioner { kNone, kStepCholesky };
 
 struct WorldOptions {
@@ -94,6 +95,7 @@ struct SolverStats {
   long cg_solves = 0;      ///< Krylov solves (one per step with one Newton iteration)
   long cg_iterations = 0;  ///< summed over the solves
   long cg_capped = 0;      ///< solves that stopped at the iteration cap (not converged)
+  long factorizations = 0; ///< step-matrix factorisations (kStepCholesky)
   int cg_cap = 0;          ///< the cap in use (WorldOptions::CgIterationsFor)
   double IterationsPerSolve() const { return cg_solves > 0 ? double(cg_iterations) / double(cg_solves) : 0.0; }
 };
