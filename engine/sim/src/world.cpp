@@ -201,6 +201,11 @@ struct SimWorld::Impl {
     psb->m_cfg.drag = 0;
     psb->m_cfg.collisions = 0;  // no Bullet contact: the table is a penalty force
     world->addSoftBody(psb);
+    // Nothing collides (collisions = 0, no rigid bodies), so the node tree Bullet refits
+    // every step is unused: measured 8 % (foam block) to 16 % (rope) of a step. Without a
+    // root the refit is skipped; bounds come from the nodes.
+    psb->m_ndbvt.clear();
+    for (int i = 0; i < N; ++i) psb->m_nodes[i].m_leaf = nullptr;
     if (tet) {
       psb->initializeDmInverse();
       psb->m_tetraScratches.resize(psb->m_tetras.size());
