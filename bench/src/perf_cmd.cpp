@@ -1,6 +1,7 @@
 // `softbench perf` (issue 7, speed and scaling): the per-frame cost of every shipped task
 // (shortened episodes, in-process) and scaling curves of the controller stages on synthetic
-// inputs. Writes perf.json, perf.md and plots (scripts/plot_perf.py). See perf.h.
+// inputs, and the simulator per object kind (sim_cost.h). Writes perf.json, perf.md and plots
+// (scripts/plot_perf.py). See perf.h.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include "softbench/bench/provenance.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
+#include "softbench/sim/sim_cost.h"
 
 namespace sb::bench {
 namespace {
@@ -185,6 +187,19 @@ std::string Markdown(const json& r) {
                       p["lattice"][2].get<int>(), p["grippers"].get<int>(), F(p["exact_ms"], "{:.4f}"),
                       F(p["numeric_ms"], "{:.2f}"), F(p["numeric_over_exact"], "{:.0f}"), F(p["exact_sp_ms"], "{:.4f}"),
                       F(p["numeric_sp_ms"], "{:.2f}"), F(p["numeric_sp_over_exact_sp"], "{:.0f}"));
+  md << "\n## Simulator per object (both ends held; dynamic phase; shipped vs reference = " << r["sim"]["reference"].get<std::string>()
+     << ")\n\n| object | Hz | nodes | ms per sim s | reference | speed-up | CG it/step | reference | capped (ref) | "
+        "factorisations/step | equilibrium diff [mm] | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& row : r["sim"]["rows"]) {
+    const auto& a = row["shipped"];
+    const auto& b = row["reference"];
+    md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |\n", row["object"].get<std::string>(),
+                      F(row["rate_hz"], "{:.0f}"), row["nodes"].get<int>(), F(a["ms_per_sim_second"], "{:.0f}"),
+                      F(b["ms_per_sim_second"], "{:.0f}"), F(row["speedup"], "{:.1f}"), F(a["cg_iterations_per_step"], "{:.2f}"),
+                      F(b["cg_iterations_per_step"], "{:.1f}"), F(b["cg_capped_fraction"], "{:.2f}"),
+                      F(a["factorizations_per_step"], "{:.2f}"), F(row["equilibrium_difference_mm"], "{:.4f}"),
+                      a["status"].get<std::string>(), b["status"].get<std::string>());
+  }
   md << "\n## Targets (reported, not asserted)\n\n| target | measured | goal | met |\n|---|---|---|---|\n";
   for (const auto& [k, v] : r["targets"].items())
     md << fmt::format("| {} | {} | {} | {} |\n", v["what"].get<std::string>(), F(v["value"], "{:.2f}"),
@@ -195,6 +210,40 @@ std::string Markdown(const json& r) {
 
 json Target(const std::string& what, double value, const std::string& goal, bool met) {
   return {{"what", what}, {"value", Num(value)}, {"goal", goal}, {"met", std::isfinite(value) ? json(met) : json(nullptr)}};
+}
+
+// The simulator per object kind: shipped solver settings against the unpreconditioned CG
+// they replaced, in this process, at the engine's default dt and at the ci suite's.
+json RunSimSection(const PerfOptions& o) {
+  using sim::ObjectKind;
+  const std::vector<ObjectKind> kinds =
+      o.quick ? std::vector<ObjectKind>{ObjectKind::kRope, ObjectKind::kFoamBlock}
+              : std::vector<ObjectKind>{ObjectKind::kRope, ObjectKind::kString, ObjectKind::kCloth,
+                                        ObjectKind::kPaper, ObjectKind::kFoamBlock, ObjectKind::kShoeSole,
+                                        ObjectKind::kFoamCylinder, ObjectKind::kConvolutedFoam};
+  const std::vector<double> dts = o.quick ? std::vector<double>{1.0 / 60.0} : std::vector<double>{sim::WorldOptions{}.dt, 1.0 / 60.0};
+  auto figures = [](const sim::SimCostFigures& f) {
+    return json{{"ms_per_sim_second", Num(f.ms_per_sim_second)}, {"cg_iterations_per_step", Num(f.cg_iterations_per_step)},
+                {"cg_capped_fraction", Num(f.cg_capped_fraction)}, {"factorizations_per_step", Num(f.factorizations_per_step)},
+                {"settle_steps", f.settle_steps}, {"status", sim::ToString(f.status)}};
+  };
+  json rows = json::array();
+  for (double dt : dts)
+    for (ObjectKind k : kinds) {
+      std::cerr << fmt::format("perf: sim, {} at {:.0f} Hz ...\n", sim::ToString(k), 1.0 / dt);
+      sim::SimCostOptions so;
+      so.dt = dt;
+      if (o.quick) so.command_time = so.hold_time = 0.5, so.repeats = 1;
+      const sim::SimCostRow row = sim::MeasureSimCost(k, so);
+      rows.push_back({{"object", sim::ToString(k)}, {"rate_hz", Num(1.0 / dt)}, {"nodes", row.nodes}, {"tets", row.tets},
+                      {"shipped", figures(row.shipped)}, {"reference", figures(row.reference)},
+                      {"speedup", Num(row.speedup())}, {"equilibrium_difference_mm", Num(1e3 * row.equilibrium_difference)}});
+    }
+  return {{"reference", "cg_preconditioner = none (Bullet's identity-preconditioned CG)"},
+          {"protocol", "default object, both ends held; tight settle from rest (equilibria compared); then the sag "
+                       "study's command for 1 s and 1 s still, timed on clones of the settled worlds, the two settings "
+                       "alternating, medians of 3 (quick: 0.5 s + 0.5 s, one run)"},
+          {"rows", rows}};
 }
 
 }  // namespace
@@ -213,7 +262,7 @@ int RunPerf(const PerfOptions& o) {
       "columns; sim and render included for reference, excluded from FPS). fps_track_servo = 1000 / (median tracking ms + "
       "median (jacobian + control) ms). stages, jacobian_cost, scaling: thread-CPU medians (CLOCK_THREAD_CPUTIME_ID) of the "
       "controller components on a synthetic bent A4 sheet (424x240 D435 depth, sigma 2.7 mm at 0.6 m), wall medians beside; "
-      "single thread.";
+      "single thread. sim: wall ms per simulated second of the engine alone (see sim.protocol).";
 
   // (i) the shipped tasks.
   std::vector<CatalogueEntry> tasks;
@@ -300,6 +349,9 @@ int RunPerf(const PerfOptions& o) {
   }
   r["jacobian_cost"] = jc;
   r["scaling"] = {{"object_points", pts}, {"lattice", lat}, {"grippers", grp}};
+
+  // (iii) the simulator per object kind.
+  r["sim"] = RunSimSection(o);
 
   // Targets (issue 7), reported only.
   json targets;

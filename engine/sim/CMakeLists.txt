@@ -7,6 +7,7 @@ add_library(softbench_sim
   src/world.cpp
   src/step_matrix.cpp
   src/sag_study.cpp
+  src/sim_cost.cpp
 )
 add_library(softbench::sim ALIAS softbench_sim)
 target_include_directories(softbench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
