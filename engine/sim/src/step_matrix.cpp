@@ -1,6 +1,7 @@
 #include "step_matrix.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "softbench/common/check.h"
 
@@ -193,6 +194,7 @@ void StepCholeskyPreconditioner::Factor() {
   }
   ldlt_.factorize(factored_);
   ok_ = ldlt_.info() == Eigen::Success;
+  solved_ = false;
   ++factorizations_;
 }
 
@@ -203,7 +205,13 @@ void StepCholeskyPreconditioner::operator()(const TVStack& x, TVStack& b) {
     return;
   }
   for (int i = 0; i < N; ++i) rhs_.segment<3>(3 * i) = Eig(x[i]);
-  sol_ = ldlt_.solve(rhs_);
+  // Bullet's CG preconditions the same vector twice when it starts from zero (for its
+  // tolerance scale, then as the first residual): reuse the solution.
+  if (!(solved_ && std::memcmp(rhs_.data(), solved_rhs_.data(), sizeof(double) * rhs_.size()) == 0)) {
+    sol_ = ldlt_.solve(rhs_);
+    solved_rhs_ = rhs_;
+    solved_ = true;
+  }
   for (int i = 0; i < N; ++i) b[i] = btVector3(sol_[3 * i], sol_[3 * i + 1], sol_[3 * i + 2]);
 }
 

@@ -137,6 +137,8 @@ class StepCholeskyPreconditioner : public Preconditioner {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
   bool analysed_ = false, ok_ = false;
   Eigen::VectorXd rhs_, sol_;
+  Eigen::VectorXd solved_rhs_;  // the last input solved with this factor (sol_ is its solution)
+  bool solved_ = false;
 };
 
 }  // namespace sb::sim::detail
