@@ -84,8 +84,10 @@ class TunableDeformableSolver : public btDeformableBodySolver {
 
  private:
   // A kept factor that needs more than this many iterations is replaced (fresh factors
-  // solve in 1; kept ones took 2–3 on every object, measured).
-  static constexpr int kKeptFactorIterations = 4;
+  // solve in 1; kept ones take 2–8). Measured (callgrind, 30 steps of a command at 1/60 s):
+  // 8 costs 13 % less than 4 on the rope and 8 % on the foam block (fewer refactors);
+  // the cloth refactors every step either way.
+  static constexpr int kKeptFactorIterations = 8;
 
   // One Krylov solve of m_ddv; returns its iterations and counts a capped solve.
   int Solve(btScalar dt) {

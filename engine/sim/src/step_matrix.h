@@ -19,8 +19,8 @@
 // its small-strain corotated linearisation) costs iterations, never accuracy.
 //
 // The factor is reused across steps while it stays good: A changes slowly (rotations,
-// spring directions), and a factor from a few steps back still solves in 2–3 iterations,
-// while factoring costs ~25 iterations' worth on the 3-D foam bodies. The solver (see
+// spring directions), and a factor from a few steps back still solves in a few iterations,
+// while factoring costs ~15 iterations' worth on the 3-D foam bodies. The solver (see
 // bullet_solver.h) first tries the kept factor with a small iteration budget; if that does
 // not reach the tolerance it refactors at the current state and finishes the solve from
 // where it got. The factor is also rebuilt when the held node set changes. The kept factor
