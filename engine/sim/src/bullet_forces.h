@@ -68,14 +68,18 @@ class MassDampingForce : public btDeformableLagrangianForce, public StepCholesky
 /// Newton matrix is made positive semi-definite.
 class ClampedSpringForce : public btDeformableLagrangianForce, public StepCholeskyPreconditioner::Contributor {
  public:
-  ClampedSpringForce(std::vector<Spring> springs, btScalar ks, btScalar kb, btScalar kd)
-      : springs_(std::move(springs)), ks_(ks), kb_(kb), kd_(kd) {}
+  ClampedSpringForce(std::vector<Spring> springs, btScalar ks, btScalar kb, btScalar kd, bool bending_in_step_matrix)
+      : springs_(std::move(springs)), ks_(ks), kb_(kb), kd_(kd), bending_in_step_matrix_(bending_in_step_matrix) {}
 
   // The differentials below as blocks: dt²·k·[(1 − geo) d dᵀ + geo I] (at q) and dt·kd·e eᵀ
-  // (at x), on (a, a), (b, b) and minus on (a, b), (b, a).
+  // (at x), on (a, a), (b, b) and minus on (a, b), (b, a). A sheet's bending links may be
+  // left out (and out of the pattern): linking nodes two apart in 2-D, they made the cloth's
+  // factor 1.6× dearer (callgrind) for kb/ks = 1 % of the stiffness; CG makes up for them in
+  // two iterations. A chain's (the string's) add no fill and stay in.
   void AddToStepMatrix(btScalar dt, StepMatrix& A) const override {
     const auto& N = m_softBodies[0]->m_nodes;
     for (const Spring& sp : springs_) {
+      if (sp.bending && !bending_in_step_matrix_) continue;
       const btSoftBody::Node& a = N[sp.a];
       const btSoftBody::Node& b = N[sp.b];
       Mat3d K = Mat3d::Zero();
@@ -189,6 +193,7 @@ class ClampedSpringForce : public btDeformableLagrangianForce, public StepCholes
   btScalar k(const Spring& sp) const { return sp.bending ? kb_ : ks_; }
   std::vector<Spring> springs_;
   btScalar ks_, kb_, kd_;
+  bool bending_in_step_matrix_;
 };
 
 /// Table contact as an implicit, smoothed penalty force on free nodes near the plane z = h:

@@ -180,7 +180,7 @@ struct SimWorld::Impl {
     // Links: our forces do not use them, but Bullet's contact code builds its node tree
     // bottom-up from link adjacency and never terminates without it (measured: a hang in
     // btSoftBody::rebuildNodeTree once the table enables SDF contact).
-    std::set<std::pair<int, int>> edges;  // also the step matrix's pattern
+    std::set<std::pair<int, int>> edges;
     {
       auto edge = [&](int a, int b) { edges.insert({std::min(a, b), std::max(a, b)}); };
       for (int t = 0; t < mesh.NumTets(); ++t)
@@ -215,6 +215,7 @@ struct SimWorld::Impl {
     AddForce(std::make_unique<btDeformableGravityForce>(g));
     const Material& mat = spec.material;
     detail::StepMatrixTerms terms;
+    const bool bending_in_step_matrix = spec.kind != ObjectKind::kCloth;
     if (tet) {
       const double E = mat.youngs_modulus, nu = mat.poisson_ratio;
       const double mu = E / (2 * (1 + nu)), lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
@@ -226,7 +227,7 @@ struct SimWorld::Impl {
       terms = {true, mu, lambda, 0.0, mat.model == ElasticModel::kLinearElasticity ? mat.elastic_damping : 0.0};
     } else {
       AddForce(std::make_unique<detail::ClampedSpringForce>(mesh.springs, mat.stretch_stiffness, mat.bend_stiffness,
-                                                            mat.spring_damping));
+                                                            mat.spring_damping, bending_in_step_matrix));
     }
     if (mat.mass_damping > 0) AddForce(std::make_unique<detail::MassDampingForce>(mat.mass_damping));
 
@@ -234,8 +235,11 @@ struct SimWorld::Impl {
       AddForce(std::make_unique<detail::TablePenaltyForce>(opt.table.height + opt.table.margin, opt.table.stiffness,
                                                           1e-4, opt.table.friction, opt.table.slip_speed));
     if (opt.cg_preconditioner == CgPreconditioner::kStepCholesky) {
+      std::set<std::pair<int, int>> pattern = edges;  // the sheet's bending links are left out (bullet_forces.h)
+      for (const Spring& sp : mesh.springs)
+        if (sp.bending && !bending_in_step_matrix) pattern.erase({std::min(sp.a, sp.b), std::max(sp.a, sp.b)});
       preconditioner = std::make_unique<detail::StepCholeskyPreconditioner>(
-          psb, terms, std::vector<std::pair<int, int>>(edges.begin(), edges.end()));
+          psb, terms, std::vector<std::pair<int, int>>(pattern.begin(), pattern.end()));
       for (const auto& f : forces)
         if (const auto* c = dynamic_cast<const detail::StepCholeskyPreconditioner::Contributor*>(f.get()))
           preconditioner->AddContributor(c);
