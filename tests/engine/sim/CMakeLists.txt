@@ -4,4 +4,5 @@ softbench_add_test(test_sim
     test_surface_sampler.cpp
     test_world.cpp
     test_sag.cpp
+    test_solver.cpp
   LIBS softbench::sim)
