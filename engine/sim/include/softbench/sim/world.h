@@ -63,11 +63,16 @@ enum class CgPreconditioner { kNone, kStepCholesky };
 struct WorldOptions {
   double dt = 1.0 / 120.0;              ///< step [s]; equilibria do not depend on it (notes §5.1)
   Vec3 gravity_W = Vec3(0, 0, -9.81);   ///< [m/s²]
-  double cg_tolerance = 1e-6;           ///< Krylov (CG) tolerance [-]
+  /// Krylov (CG) tolerance [-], relative: Bullet stops when rᵀP⁻¹r < tol·min(1, bᵀP⁻¹b)
+  /// (P the preconditioner, b the right-hand side).
+  double cg_tolerance = 1e-6;
   /// CG iterations per step; 0 = per object: 300 for the thin tet bodies (rope, paper),
-  /// 100 otherwise. Measured: with 100, the rope (two ends, E = 1e7) "settled" 6 % short of
-  /// its equilibrium (sag 8.68 vs 9.23 mm) and the paper cantilever 4 % off; 300 is within
-  /// 0.3 % of 600. For the foam block 100 and 300 agree to 0.2 % and 100 is cheaper.
+  /// 100 otherwise. These caps were set for the unpreconditioned CG (kNone), which stops at
+  /// them short of the tolerance: with 100, the rope (two ends, E = 1e7) "settled" 6 % short
+  /// of its equilibrium (sag 8.68 vs 9.23 mm) and the paper cantilever 4 % off; 300 was
+  /// within 0.3 % of 600, but the rope still hit it on every step, and a settle then stops
+  /// early on a slow creep (cantilever rope: 0.12 mm from the converged equilibrium). With
+  /// kStepCholesky they are a safety bound only (no solve reached them in the tests).
   int cg_max_iterations = 0;
   CgPreconditioner cg_preconditioner = CgPreconditioner::kStepCholesky;
   TableOptions table;
