@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "bullet_forces.h"
+#include "bullet_solver.h"
 #include "softbench/common/check.h"
 
 namespace sb::sim {
@@ -113,6 +114,7 @@ struct SimWorld::Impl {
   std::unique_ptr<btDeformableMultiBodyDynamicsWorld> world;
   std::unique_ptr<btSoftBody> body;
   std::vector<std::unique_ptr<btDeformableLagrangianForce>> forces;
+  std::unique_ptr<detail::StepCholeskyPreconditioner> preconditioner;
 
   std::vector<Gripper> grippers;
   std::vector<int> holder;  // per node: gripper id or −1
@@ -126,6 +128,7 @@ struct SimWorld::Impl {
   std::string diverged_message;
   double t = 0.0;
   long steps = 0;
+  long own_steps = 0;  // steps of this world (steps also counts those of a cloned source)
 
   Impl(const ObjectSpec& s, const WorldOptions& o) : spec(s), opt(o) {
     opt.Validate();
@@ -177,8 +180,8 @@ struct SimWorld::Impl {
     // Links: our forces do not use them, but Bullet's contact code builds its node tree
     // bottom-up from link adjacency and never terminates without it (measured: a hang in
     // btSoftBody::rebuildNodeTree once the table enables SDF contact).
+    std::set<std::pair<int, int>> edges;
     {
-      std::set<std::pair<int, int>> edges;
       auto edge = [&](int a, int b) { edges.insert({std::min(a, b), std::max(a, b)}); };
       for (int t = 0; t < mesh.NumTets(); ++t)
         for (int i = 0; i < 4; ++i)
@@ -198,6 +201,11 @@ struct SimWorld::Impl {
     psb->m_cfg.drag = 0;
     psb->m_cfg.collisions = 0;  // no Bullet contact: the table is a penalty force
     world->addSoftBody(psb);
+    // Nothing collides (collisions = 0, no rigid bodies), so the node tree Bullet refits
+    // every step is unused: measured 8 % (foam block) to 16 % (rope) of a step. Without a
+    // root the refit is skipped; bounds come from the nodes.
+    psb->m_ndbvt.clear();
+    for (int i = 0; i < N; ++i) psb->m_nodes[i].m_leaf = nullptr;
     if (tet) {
       psb->initializeDmInverse();
       psb->m_tetraScratches.resize(psb->m_tetras.size());
@@ -206,6 +214,8 @@ struct SimWorld::Impl {
 
     AddForce(std::make_unique<btDeformableGravityForce>(g));
     const Material& mat = spec.material;
+    detail::StepMatrixTerms terms;
+    const bool bending_in_step_matrix = spec.kind != ObjectKind::kCloth;
     if (tet) {
       const double E = mat.youngs_modulus, nu = mat.poisson_ratio;
       const double mu = E / (2 * (1 + nu)), lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
@@ -213,15 +223,28 @@ struct SimWorld::Impl {
         AddForce(std::make_unique<btDeformableLinearElasticityForce>(mu, lambda, 0.0, mat.elastic_damping));
       else  // Smith et al.'s stable NH linearises to (¾μ, λ − ⅝μ): invert that (notes §3.4)
         AddForce(std::make_unique<btDeformableNeoHookeanForce>(4.0 / 3.0 * mu, lambda + 5.0 / 6.0 * mu, 0.0));
+      // the preconditioner takes NH as its linearisation, i.e. LE with (μ, λ), undamped
+      terms = {true, mu, lambda, 0.0, mat.model == ElasticModel::kLinearElasticity ? mat.elastic_damping : 0.0};
     } else {
       AddForce(std::make_unique<detail::ClampedSpringForce>(mesh.springs, mat.stretch_stiffness, mat.bend_stiffness,
-                                                            mat.spring_damping));
+                                                            mat.spring_damping, bending_in_step_matrix));
     }
     if (mat.mass_damping > 0) AddForce(std::make_unique<detail::MassDampingForce>(mat.mass_damping));
 
     if (opt.table.enabled)
       AddForce(std::make_unique<detail::TablePenaltyForce>(opt.table.height + opt.table.margin, opt.table.stiffness,
                                                           1e-4, opt.table.friction, opt.table.slip_speed));
+    if (opt.cg_preconditioner == CgPreconditioner::kStepCholesky) {
+      std::set<std::pair<int, int>> pattern = edges;  // the sheet's bending links are left out (bullet_forces.h)
+      for (const Spring& sp : mesh.springs)
+        if (sp.bending && !bending_in_step_matrix) pattern.erase({std::min(sp.a, sp.b), std::max(sp.a, sp.b)});
+      preconditioner = std::make_unique<detail::StepCholeskyPreconditioner>(
+          psb, terms, std::vector<std::pair<int, int>>(pattern.begin(), pattern.end()));
+      for (const auto& f : forces)
+        if (const auto* c = dynamic_cast<const detail::StepCholeskyPreconditioner::Contributor*>(f.get()))
+          preconditioner->AddContributor(c);
+      deformable_solver->SetPreconditioner(preconditioner.get());
+    }
 
     holder.assign(N, -1);
     x = mesh.rest_nodes_W;
@@ -281,6 +304,7 @@ struct SimWorld::Impl {
     }
     t += dt;
     ++steps;
+    ++own_steps;
     ReadBack();
   }
 
@@ -424,6 +448,7 @@ struct SimWorld::Impl {
       d.m_splitv = s.m_splitv;
       SetHeld(i, holder[i] >= 0);
     }
+    if (preconditioner && o.preconditioner) preconditioner->CopyFrom(*o.preconditioner);  // the kept factor
     x = o.x;
     v = o.v;
     tube_t0 = o.tube_t0;
@@ -584,6 +609,18 @@ const ObjectMesh& SimWorld::mesh() const { return impl_->mesh; }
 const Points& SimWorld::NodePositions() const { return impl_->x; }
 const Points& SimWorld::NodeVelocities() const { return impl_->v; }
 double SimWorld::MaxFreeSpeed() const { return impl_->MaxFreeSpeed(); }
+
+SolverStats SimWorld::solver_stats() const {
+  const detail::KrylovCounts c = impl_->deformable_solver->counts();
+  SolverStats s;
+  s.steps = impl_->own_steps;
+  s.cg_solves = c.solves;
+  s.cg_iterations = c.iterations;
+  s.cg_capped = c.capped;
+  s.factorizations = c.factorizations;
+  s.cg_cap = impl_->opt.CgIterationsFor(impl_->spec.kind);
+  return s;
+}
 
 TriangleMesh SimWorld::SurfaceMesh() const {
   const Impl& I = *impl_;
