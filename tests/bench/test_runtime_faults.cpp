@@ -125,12 +125,17 @@ TEST_CASE("fault: object out of view -> tracking_lost, partial steps kept, no Na
   CHECK(ok.step_rows > o.step_rows);
 }
 
-TEST_CASE("fault: absurd stiffness diverges in Bullet -> diverged, no NaN", "[bench][faults][slow]") {
-  // E = 1 Pa: the rope cannot carry its own weight; its tets invert / run away under gravity.
+TEST_CASE("fault: absurd stiffness -> a fault status (diverged or tracking_lost), no NaN", "[bench][faults][slow]") {
+  // E = 1 Pa: the rope cannot carry its own weight. With Bullet's capped, unpreconditioned CG its
+  // tets inverted / ran away ("diverged"); solved to tolerance (step-matrix preconditioner) it
+  // collapses under gravity and falls out of the camera's view ("tracking_lost"). Either way the
+  // run ends as a recorded status with finite files.
   const Out o = Run("soft", {"object.stiffness.youngs_modulus=1"});
-  CheckRecorded(o, "diverged", "simulation diverged");
-  CHECK_THAT(o.summary["message"].get<std::string>(), Catch::Contains("tets inverted") || Catch::Contains("runaway") ||
-                                                          Catch::Contains("speed"));
+  INFO(o.summary_text);
+  const std::string st = o.summary["status"].get<std::string>();
+  CHECK((st == "diverged" || st == "tracking_lost"));
+  CHECK(AllFinite(o.summary));
+  CHECK(o.steps_text.find("nan") == std::string::npos);
 }
 
 TEST_CASE("fault: servo region impossible on the lattice -> configuration error, step cap -> stalled", "[bench][faults][slow]") {
