@@ -10,11 +10,7 @@ set: ["stop.duration=12", "object.surface_samples=600", "sim.dt=0.01666666666666
 gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9}
 timeout: 300
 episodes:
-  # T1.1 (whole rope in plane) is recorded, not gated: at ci length it plateaus with the true
-  # RMSE at 7.3-7.6 mm from 14 s on and the arap estimate agreeing (7.8 mm), i.e. the tracker's
-  # floor on the 1 cm rope at these settings, not a swing (seed 1). Under the old estimate
-  # threshold of 8 mm it was reported "converged" at 8.0 mm true.
-  - {scenario: T1.1.yaml, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
+  - {scenario: T1.1.yaml}
   - {scenario: T1.2.yaml}
   - {scenario: T1.3.yaml}
   - {scenario: T2.1.yaml}
