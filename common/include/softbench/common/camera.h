@@ -18,7 +18,7 @@ struct CameraIntrinsics {
   double far = 10.0;       ///< far clip [m]
 
   /// D435 depth stream 424×240 (default above). Source: `rs-enumerate-devices -c` of one
-  /// real D435 (realsense-ros issue #2788); HFOV 89.97°. See ../shared/notes/render-pcl-solvers.md §1.2.
+  /// real D435 (realsense-ros issue #2788); HFOV 89.97°. See docs/camera.md.
   static CameraIntrinsics D435_424x240();
   /// D435 depth stream 848×480: fx = fy = 424.230, cx = 423.430, cy = 236.360 (same source;
   /// the 16:9 modes are exact scalings: f' = s·f, c' = s·(c + 0.5) − 0.5).

@@ -1,5 +1,5 @@
 #pragma once
-/// Error channels (CONVENTIONS.md §6):
+/// Error channels (docs/errors.md):
 ///  - our bug           -> SB_CHECK: always on (also in Release), aborts with file:line.
 ///  - caller's bad input -> throw std::invalid_argument via sb::InvalidArgument(field, value, expected).
 ///  - numerical outcomes -> a status enum in the result struct, never an exception.
