@@ -16,16 +16,6 @@
 
 namespace sb::bench {
 
-Eigen::Matrix2Xi GraphEdges(const std::vector<int>& offsets, const std::vector<int>& indices) {
-  std::vector<std::pair<int, int>> e;
-  for (int i = 0; i + 1 < static_cast<int>(offsets.size()); ++i)
-    for (int k = offsets[i]; k < offsets[i + 1]; ++k)
-      if (indices[k] > i) e.emplace_back(i, indices[k]);
-  Eigen::Matrix2Xi E(2, static_cast<int>(e.size()));
-  for (int c = 0; c < E.cols(); ++c) E.col(c) << e[c].first, e[c].second;
-  return E;
-}
-
 namespace {
 
 constexpr double kHfovDeg = 45.0;

@@ -62,7 +62,4 @@ int DrawText(std::vector<std::uint8_t>* rgb, int width, int height, int x, int y
 std::string WriteShapeFigures(const std::string& dir, const ShapeFigureInputs& in,
                               std::vector<std::string>* written = nullptr);
 
-/// Unique undirected edges of a CSR neighbour graph (offsets size nl+1, indices), i < j.
-Eigen::Matrix2Xi GraphEdges(const std::vector<int>& offsets, const std::vector<int>& indices);
-
 }  // namespace sb::bench
