@@ -30,7 +30,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
 
 option(SOFTBENCH_BUILD_TESTS "Build the Catch2 test suite" ON)
-# Fuzzing (issue 8, fuzz/): a clang-only configuration of just the input parsers.
+# Fuzzing (fuzz/): a clang-only configuration of just the input parsers.
 option(SOFTBENCH_FUZZ "Build only the libFuzzer targets in fuzz/ (needs clang; see scripts/fuzz.sh)" OFF)
 if(SOFTBENCH_FUZZ)
   set(SOFTBENCH_BUILD_TESTS OFF)

@@ -2,7 +2,7 @@
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/CMakeLists.txt)
   add_subdirectory(src)
 endif()
-# Stage kernels on synthetic inputs and the micro-benchmark program softbench_micro (issue 7).
+# Stage kernels on synthetic inputs and the micro-benchmark program softbench_micro.
 if(TARGET softbench::tracking AND TARGET softbench::servo)
   add_subdirectory(micro)
 endif()

@@ -1,4 +1,4 @@
-# libFuzzer targets for the input parsers (issue 8). Built only with -DSOFTBENCH_FUZZ=ON and
+# libFuzzer targets for the input parsers. Built only with -DSOFTBENCH_FUZZ=ON and
 # clang (preset `fuzz`, or scripts/fuzz.sh): the top-level CMakeLists then configures just
 # common + these targets, compiling the Bullet-free bench sources (scenario, suite, catalogue,
 # results IO, provenance) with -fsanitize=fuzzer,address,undefined.

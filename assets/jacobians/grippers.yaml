@@ -1,4 +1,4 @@
-# Jacobian comparison vs the number of grippers on the paper sheet (issue 7): the cost of
+# Jacobian comparison vs the number of grippers on the paper sheet: the cost of
 # `numeric` (and `sim`) grows ~linearly with m (6 m perturbations), `exact` stays ~flat
 # (one factorisation, 6 m right-hand sides).
 # Run: softbench jacobians assets/jacobians/grippers.yaml [--out DIR]

@@ -1,4 +1,4 @@
-# Why the ARAP `exact` controller stalls on the rope cantilever M1-rope-mismatch (issue 7):
+# Why the ARAP `exact` controller stalls on the rope cantilever M1-rope-mismatch:
 # along the exact cell of assets/sweeps/mismatch-rope.yaml (same settings, seed 1), every
 # variant vs the true motion, plus `hessian_check`: exact's H_rr spectrum at the tracked shape
 # and "exact_abs" (|λ|, saddle-free), see bench/include/softbench/bench/jacobians.h.

@@ -1,5 +1,5 @@
 # Is `numeric` farther from `sim` than `exact` on the rope because of its step / ARAP solve
-# tolerance, or genuinely? (issue 7; the stiffness study's rope rows: numeric vs sim 0.66-0.99,
+# tolerance, or genuinely? (the stiffness study's rope rows: numeric vs sim 0.66-0.99,
 # exact vs sim 0.26-0.54, numeric status not_converged at the reference's 1000 iterations.)
 # The reference numeric (step 1e-4, 1000 it, 1e-10 m) plus variants with a 10x longer / tighter
 # solve and with steps 1e-3 and 1e-5; per frame `arap_equilibrium` says how far the tracked

@@ -1,4 +1,4 @@
-# Jacobian comparison vs the TRUE stiffness (issue 7): how well does each ARAP Jacobian
+# Jacobian comparison vs the TRUE stiffness: how well does each ARAP Jacobian
 # (paper, exact, laplacian, diminishing-rigidity; numeric = the ARAP reference) approximate
 # the true one (sim, and the settled motion of the Bullet world), per material?
 # Run: softbench jacobians assets/jacobians/stiffness.yaml [--out DIR]

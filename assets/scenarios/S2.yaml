@@ -4,7 +4,7 @@ description: "Thick A4 paper: curved down -> curved up against gravity, no plan 
 # controller cannot pass it. Here the `paper` Jacobian stalls short of s* (seed 1, ci settings:
 # true RMSE 23.4 -> 6.1 mm, 74 %). Finding: the `exact` Jacobian does pass it on the Bullet sheet
 # (converges; also with twice the bend and compression, translate 0.07 / rotate 0.9: 32.2 -> 2.1 mm,
-# and, last session, with E 1e5 and 2e4), so the suites gate the expected failure on S2-paper only.
+# and with E 1e5 and 2e4), so the suites gate the expected failure on S2-paper only.
 seed: 42
 object: {kind: paper, size: [0.297, 0.21, 0.002], position: [0, 0, 0.25], surface_facing: up}
 lattice: {nodes: [8, 8, 3]}

@@ -1,5 +1,5 @@
 # Per-stage kernels on synthetic inputs (shared with `softbench perf`) and the micro-benchmark
-# program softbench_micro (issue 7). Needs only the controller modules.
+# program softbench_micro. Needs only the controller modules.
 add_library(softbench_perf_stages STATIC stages.cpp)
 add_library(softbench::perf_stages ALIAS softbench_perf_stages)
 target_include_directories(softbench_perf_stages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)

@@ -39,7 +39,7 @@ add_library(softbench::bench ALIAS softbench_bench)
 target_include_directories(softbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 target_link_libraries(softbench_bench PUBLIC ${SOFTBENCH_BENCH_LIBS})
 softbench_target_defaults(softbench_bench)
-# `softbench perf` (issue 7); its stage kernels are bench/micro's softbench_perf_stages.
+# `softbench perf`; its stage kernels are bench/micro's softbench_perf_stages.
 if(SOFTBENCH_HAVE_EPISODES)
   target_sources(softbench_bench PRIVATE perf_cmd.cpp)
   target_link_libraries(softbench_bench PUBLIC softbench_perf_stages)

@@ -1,4 +1,4 @@
-// `softbench perf` (issue 7, speed and scaling): the per-frame cost of every shipped task
+// `softbench perf` (speed and scaling): the per-frame cost of every shipped task
 // (shortened episodes, in-process) and scaling curves of the controller stages on synthetic
 // inputs, and the simulator per object kind (sim_cost.h). Writes perf.json, perf.md and plots
 // (scripts/plot_perf.py). See perf.h.
@@ -353,7 +353,7 @@ int RunPerf(const PerfOptions& o) {
   // (iii) the simulator per object kind.
   r["sim"] = RunSimSection(o);
 
-  // Targets (issue 7), reported only.
+  // Targets, reported only.
   json targets;
   double t21 = NAN;
   for (const auto& t : r["tasks"])

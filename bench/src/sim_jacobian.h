@@ -1,5 +1,5 @@
 #pragma once
-/// The bench-side "sim" Jacobian (issue 6/7): J_sp of the servoed LATTICE nodes w.r.t. the
+/// The bench-side "sim" Jacobian: J_sp of the servoed LATTICE nodes w.r.t. the
 /// gripper twists (3 n_s × 6 m; translation columns [m/m], rotation columns [m/rad]), by
 /// central differences on clones of the ground-truth Bullet world. It is the model-based
 /// baseline of the stiffness-mismatch study: the clone carries the model stiffness

@@ -3,7 +3,7 @@ softbench_add_test(test_bench
   LIBS softbench::bench)
 target_compile_definitions(test_bench PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 
-# Smoke run through the CLI (CONVENTIONS §14): a shortened scenario end to end (or `demo sag
+# Smoke run through the CLI: a shortened scenario end to end (or `demo sag
 # --quick` while the episode runner is not built), then check the result files exist and parse.
 add_test(NAME bench_cli_smoke
          COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/smoke
@@ -17,14 +17,14 @@ add_test(NAME bench_suite_timeout
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/suite_timeout.cmake)
 set_tests_properties(bench_suite_timeout PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 
-# Determinism (issue 8): the same scenario + seed twice → identical results, timings aside.
+# Determinism: the same scenario + seed twice → identical results, timings aside.
 add_test(NAME bench_determinism
          COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/determinism
                  -DSCENARIO=${PROJECT_SOURCE_DIR}/assets/scenarios/T2.3.yaml
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/determinism.cmake)
 set_tests_properties(bench_determinism PROPERTIES LABELS slow ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 
-# Shape figures and the wall-time cap (issue 6): PNGs written / switched off, --timeout status.
+# Shape figures and the wall-time cap: PNGs written / switched off, --timeout status.
 add_test(NAME bench_figures_timeout
          COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/figures_timeout
                  -DSCENARIO=${PROJECT_SOURCE_DIR}/assets/scenarios/T2.1.yaml
@@ -48,7 +48,7 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   set_tests_properties(bench_jacobians_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 endif()
 
-# Speed and scaling (issue 7): the perf kernels, the micro-benchmark's tiny run, and
+# Speed and scaling: the perf kernels, the micro-benchmark's tiny run, and
 # `softbench perf --quick` (perf.json keys, no NaN). Timings are reported, never asserted.
 if(TARGET softbench_perf_stages)
   softbench_add_test(test_perf SOURCES test_perf.cpp LIBS softbench_perf_stages)
@@ -62,7 +62,7 @@ if(TARGET softbench_perf_stages AND TARGET softbench::sim AND TARGET softbench::
   set_tests_properties(bench_perf_smoke PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 endif()
 
-# Sweeps (issue 7) and interrupted suites/sweeps (issue 8).
+# Sweeps and interrupted suites/sweeps.
 softbench_add_test(test_bench_sweep SOURCES test_sweep.cpp LIBS softbench::bench)
 target_compile_definitions(test_bench_sweep PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 add_test(NAME bench_sweep_shard_merge
@@ -77,7 +77,7 @@ add_test(NAME bench_suite_kill_resume
 set_tests_properties(bench_sweep_shard_merge bench_sweep_kill_resume bench_suite_kill_resume PROPERTIES LABELS slow
                      ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 
-# Reliability (issue 8): the bad-input table (every input class, every numeric family) and
+# Reliability: the bad-input table (every input class, every numeric family) and
 # runtime faults recorded as statuses (short real episodes; the servo fed a broken Jacobian).
 softbench_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS softbench::bench)
 target_compile_definitions(test_bad_input PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
@@ -85,13 +85,13 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   softbench_add_test(test_runtime_faults SOURCES test_runtime_faults.cpp LIBS softbench::bench)
 endif()
 
-# Issue 6 acceptance regression (acc): T1.2 seed 3 rope slip, default vs 1 correspondence round.
+# Regression: T1.2 seed 3 rope slip, default vs 1 correspondence round.
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
   softbench_add_test(test_rope_slip SOURCES test_rope_slip.cpp LIBS softbench::bench)
   target_compile_definitions(test_rope_slip PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 endif()
 
-# Issue 6 acceptance regression (acc): T3.2's large roll needs its intermediate planner target
+# Regression: T3.2's large roll needs its intermediate planner target
 # (ci settings converge; planner off at full length stalls: the negative control).
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
   softbench_add_test(test_large_rotation SOURCES test_large_rotation.cpp LIBS softbench::bench)

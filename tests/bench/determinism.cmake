@@ -1,5 +1,5 @@
 cmake_policy(SET CMP0007 NEW)
-# ctest (issue 8): same scenario + seed -> bit-identical results, timing fields aside
+# ctest: same scenario + seed -> bit-identical results, timing fields aside
 # (results/README.md: steps.csv ms_* columns, summary.json fps and wall_seconds, suite
 # summary.csv fps_* columns; meta.json holds the start time and is not compared).
 #  (a) `softbench run` twice with seed 1;

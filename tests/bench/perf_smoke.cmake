@@ -1,4 +1,4 @@
-# ctest smoke (issue 7): `softbench perf --quick` into a fresh folder, then perf.json must parse,
+# ctest smoke: `softbench perf --quick` into a fresh folder, then perf.json must parse,
 # hold the documented keys with numbers (no NaN/inf anywhere), and perf.md must exist. Timings
 # are never judged. Negative control: an unknown task scenario must be rejected (exit 2).
 file(REMOVE_RECURSE ${OUT})

@@ -1,5 +1,5 @@
 cmake_policy(SET CMP0007 NEW)
-# ctest (issue 8): a `softbench suite` (tests/bench/suite_kill.yaml, 3 short episodes) killed
+# ctest: a `softbench suite` (tests/bench/suite_kill.yaml, 3 short episodes) killed
 # after its first finished episode, once with kill -9 and once with SIGINT, keeps exactly the
 # finished episode folders and no half-written file (no `*.tmp.<pid>` file outside a temp
 # folder; every kept summary.json parses); `--resume` runs only the rest, leaves no temp

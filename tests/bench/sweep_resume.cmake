@@ -1,5 +1,5 @@
 cmake_policy(SET CMP0007 NEW)
-# ctest (issue 8): a sweep killed with kill -9 after its first cell finished keeps exactly the
+# ctest: a sweep killed with kill -9 after its first cell finished keeps exactly the
 # finished cells (plus temp folders); a rerun without --resume is refused; --resume completes
 # it, removes the temp folders, and the table equals an uninterrupted run's (timings aside).
 # Then SIGTERM: exit 143, the table holds the finished cells, no temp folder is left.

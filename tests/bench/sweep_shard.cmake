@@ -1,5 +1,5 @@
 cmake_policy(SET CMP0007 NEW)
-# ctest (issue 7): the smoke sweep unsharded, then as 2 shards + `softbench merge`; the merged
+# ctest: the smoke sweep unsharded, then as 2 shards + `softbench merge`; the merged
 # sweep.csv must equal the unsharded one apart from the timing columns (the last 4).
 file(REMOVE_RECURSE ${OUT})
 function(run_ok)

@@ -1,8 +1,8 @@
-// Issue 8, bad input: one table of malformed / unknown / wrong-typed / out-of-range /
+// Bad input: one table of malformed / unknown / wrong-typed / out-of-range /
 // contradictory inputs, one row per case, for every numeric parameter family of a scenario
 // and for suites. Each row must throw std::invalid_argument whose message names the file,
 // the key path and the bad value (the row's `want` substrings). The number of inputs tried
-// is printed (issue 8 asks for the count).
+// is printed.
 #include <catch2/catch.hpp>
 
 #include <filesystem>

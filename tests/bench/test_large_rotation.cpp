@@ -1,4 +1,4 @@
-// Issue 6 acceptance regression: T3.2 (shoe sole rolled ~150 deg about its long axis, the
+// Regression: T3.2 (shoe sole rolled ~150 deg about its long axis, the
 // visible side changes) needs the scenario's one intermediate planner target. Servoed straight
 // to s* the linearised control law answers the 150 deg error mostly with yaw and pitch, the sole
 // twists edge-on and the tracker loses it for seconds (5-9 cm tracking RMSE). What follows is

@@ -1,4 +1,4 @@
-// Issue 8, runtime faults are recorded, not hidden: short real episodes (Bullet + OSMesa +
+// Runtime faults are recorded, not hidden: short real episodes (Bullet + OSMesa +
 // tracker + servo) driven into each fault class must end with that status and a message,
 // keep their partial steps.csv, and write no NaN/inf in any results file. Plus the servo API
 // fed a non-finite or singular Jacobian (a status, a finite command).

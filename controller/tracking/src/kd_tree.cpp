@@ -21,7 +21,7 @@ struct ColumnsAdaptor {
 
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ColumnsAdaptor>, ColumnsAdaptor, 3, uint32_t>;
 
-// Leaf size 10–20 was the measured optimum (notes §2.2).
+// Leaf size 10–20 was the measured optimum.
 constexpr int kLeafSize = 12;
 
 }  // namespace

@@ -14,7 +14,7 @@ namespace {
 // Random stream ids (part of the determinism contract: changing them changes every output).
 constexpr std::uint64_t kStreamStatic = 1, kStreamFrame = 2, kStreamMisc = 3, kStreamJitter = 4, kStreamDropout = 5;
 constexpr std::uint64_t kStaticFrame = ~0ULL;  // the static pattern does not depend on the frame
-constexpr double kTan2Cap = 100.0;             // notes §1.8: tan²θ capped at 100 (θ ≈ 84°)
+constexpr double kTan2Cap = 100.0;             // docs/camera.md: tan²θ capped at 100 (θ ≈ 84°)
 }  // namespace
 
 void NoiseOptions::Validate(const std::string& p) const {

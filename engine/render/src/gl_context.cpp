@@ -31,7 +31,7 @@ void TuneMallocOnce() {
   static std::once_flag once;
   std::call_once(once, [] {
     // Why: llvmpipe frees/reallocates large scene buffers every frame; under glibc's dynamic mmap
-    // threshold each becomes mmap/munmap + page faults: draws 2.5× slower (notes §1.5).
+    // threshold each becomes mmap/munmap + page faults: draws 2.5× slower (engine/render/README.md).
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
     mallopt(M_TRIM_THRESHOLD, 128 << 20);
   });
@@ -100,7 +100,7 @@ GLuint BuildProgram(const char* vs, const char* fs) {
 void ProjectionMatrix(const CameraIntrinsics& K, float out[16], int scale) {
   // Pixel (u, v) in OpenCV convention is mapped to GL window coords (u + 0.5, v + 0.5): the image
   // is rendered upside down in GL terms, so glReadPixels returns rows top-first (no flip pass).
-  // Without the +0.5 a tilted plane with an off-centre principal point is 11 mm off (notes §1.4).
+  // Without the +0.5 a tilted plane with an off-centre principal point is 11 mm off (engine/render/README.md).
   const double s = scale, W = K.width * s, H = K.height * s;
   const double fx = K.fx * s, fy = K.fy * s;
   const double cx = s * (K.cx + 0.5), cy = s * (K.cy + 0.5);  // upscaled image: c' + 0.5 = s·(c + 0.5)

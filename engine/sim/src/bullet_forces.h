@@ -1,6 +1,6 @@
 #pragma once
-// Private (includes Bullet). Custom deformable forces; see
-// ../shared/notes/bullet-ground-truth.md §3.2, §3.3 for why. Each also adds its Jacobians to
+// Private (includes Bullet). Custom deformable forces; docs/engine.md says why
+// (damping, clamped springs). Each also adds its Jacobians to
 // the assembled step matrix (step_matrix.h) that preconditions Bullet's CG.
 #include <BulletSoftBody/btDeformableLagrangianForce.h>
 
@@ -64,7 +64,7 @@ class MassDampingForce : public btDeformableLagrangianForce, public StepCholesky
 /// Springs with their own list (stretch ks, bending kb, along-link damping kd) and the
 /// Gauss-Newton (clamped, SPD) Hessian: the stock btDeformableMassSpringForce uses the full
 /// Hessian, whose geometric term is negative under compression, so CG meets negative
-/// curvature and stiff springs explode (notes §3.3). Forces are unchanged; only the
+/// curvature and stiff springs explode (docs/engine.md). Forces are unchanged; only the
 /// Newton matrix is made positive semi-definite.
 class ClampedSpringForce : public btDeformableLagrangianForce, public StepCholeskyPreconditioner::Contributor {
  public:

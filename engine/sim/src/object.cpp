@@ -125,7 +125,7 @@ ObjectSpec RopeSpec() {
   ObjectSpec s;
   s.kind = ObjectKind::kRope;
   s.size = {0.7, 0.01, 0.01};
-  s.nodes = {50, 3, 3};  // 3×3 across + mirrored split: no chiral drift (notes §3.4)
+  s.nodes = {50, 3, 3};  // 3×3 across + mirrored split: no chiral drift (docs/engine.md)
   s.material.youngs_modulus = 1e7;
   s.material.density = 500.0;  // 35 g
   return s;
@@ -136,7 +136,7 @@ ObjectSpec StringSpec() {
   s.kind = ObjectKind::kString;
   s.size = {0.7, 0.01, 0.0};
   s.nodes = {50, 1, 1};
-  s.material.stretch_stiffness = 1e4;  // EA = ks·l0 ≈ 143 N (notes §8)
+  s.material.stretch_stiffness = 1e4;  // EA = ks·l0 ≈ 143 N
   s.material.bend_stiffness = 100.0;
   s.material.total_mass = 0.035;
   return s;

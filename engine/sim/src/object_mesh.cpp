@@ -14,7 +14,7 @@ namespace {
 // ---- tet helpers ---------------------------------------------------------------------
 
 // Swaps two vertices of every negatively oriented tet: Bullet's deformable solver explodes
-// on det(Dm) < 0 (notes §3.4).
+// on det(Dm) < 0 (docs/engine.md).
 void OrientPositive(const Points& X, std::vector<std::array<int, 4>>* tets) {
   for (auto& t : *tets)
     if (SignedTetVolume(X.col(t[0]), X.col(t[1]), X.col(t[2]), X.col(t[3])) < 0) std::swap(t[2], t[3]);

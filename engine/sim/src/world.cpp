@@ -159,7 +159,7 @@ struct SimWorld::Impl {
     world->getWorldInfo().m_gravity = g;  // rigid bodies only; deformables get a gravity force
     world->getWorldInfo().m_sparsesdf.Initialize();
     world->setImplicit(true);       // calibrated stiffness needs implicit Euler ...
-    world->setUseProjection(true);  // ... with projection (notes §3.6: without it the body freezes)
+    world->setUseProjection(true);  // ... with projection (docs/engine.md)
     world->setLineSearch(false);    // line search can freeze a tet rope
     deformable_solver->SetNewton(1, 1e-4);
     deformable_solver->SetKrylov(opt.CgIterationsFor(spec.kind), opt.cg_tolerance, opt.cg_tolerance * 1e-2);
@@ -221,7 +221,7 @@ struct SimWorld::Impl {
       const double mu = E / (2 * (1 + nu)), lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
       if (mat.model == ElasticModel::kLinearElasticity)
         AddForce(std::make_unique<btDeformableLinearElasticityForce>(mu, lambda, 0.0, mat.elastic_damping));
-      else  // Smith et al.'s stable NH linearises to (¾μ, λ − ⅝μ): invert that (notes §3.4)
+      else  // Smith et al.'s stable NH linearises to (¾μ, λ − ⅝μ): invert that (docs/engine.md)
         AddForce(std::make_unique<btDeformableNeoHookeanForce>(4.0 / 3.0 * mu, lambda + 5.0 / 6.0 * mu, 0.0));
       // the preconditioner takes NH as its linearisation, i.e. LE with (μ, λ), undamped
       terms = {true, mu, lambda, 0.0, mat.model == ElasticModel::kLinearElasticity ? mat.elastic_damping : 0.0};

@@ -1,4 +1,4 @@
-// Finite-difference tests of the exact rotation derivative and ARAP Hessian (DESIGN.md §3).
+// Finite-difference tests of the exact rotation derivative and ARAP Hessian (docs/math.md).
 #include <catch2/catch.hpp>
 #include <stdexcept>
 
@@ -29,7 +29,7 @@ Vec3 Axial(const Mat3& S) { return Vec3(S(2, 1), S(0, 2), S(1, 0)); }
 
 }  // namespace
 
-TEST_CASE("Rotation derivative omega matches finite differences on SO(3); DESIGN.md constant checked", "[arap_hessian]") {
+TEST_CASE("Rotation derivative omega matches finite differences on SO(3); the documented constant checked", "[arap_hessian]") {
   for (Shape sh : {Shape::kRope, Shape::kSheet, Shape::kVolume}) {
     const LatticeModel m = MakeLattice(sh);
     const Equilibrium eq = MakeEquilibrium(m, MakeGrippers(m), Deform::kTwisted);
@@ -50,7 +50,7 @@ TEST_CASE("Rotation derivative omega matches finite differences on SO(3); DESIGN
       const Vec3 fd = (LogSO3(eq.R[i].transpose() * Rp[i]) - LogSO3(eq.R[i].transpose() * Rm[i])) / (2 * h);
       err = std::max(err, (fd - omega.col(i)).norm());
       scale = std::max(scale, fd.norm());
-      // DESIGN.md's formula evaluated literally (independent of the library code):
+      // docs/math.md's formula evaluated literally (independent of the library code):
       // ω = 2 (tr(P) I − P)⁻¹ axial(skew(Rᵀ dF)), skew(X) = (X − Xᵀ)/2.
       Mat3 F = Mat3::Zero(), dF = Mat3::Zero();
       for (int e = off[i]; e < off[i + 1]; ++e) {

@@ -2,7 +2,7 @@ softbench_add_test(test_tracking SOURCES test_tracking_stages.cpp test_tracker.c
 # The object fixtures are shared with the lattice tests.
 target_include_directories(test_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../lattice)
 
-# Micro-benchmark (a separate program, CONVENTIONS §14); a tiny run is a smoke test.
+# Micro-benchmark (a separate program, never a timed test); a tiny run is a smoke test.
 add_executable(tracking_bench tracking_bench.cpp)
 target_link_libraries(tracking_bench PRIVATE softbench::tracking)
 target_include_directories(tracking_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../lattice)

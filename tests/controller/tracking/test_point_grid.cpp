@@ -1,6 +1,6 @@
 // The uniform-grid nearest-neighbour index (point_grid.h) against brute force: volumes,
 // flat and straight point sets, queries far outside the box, radius limits, ties. Also the
-// other hot-path kernels reworked for speed (session 5): the voxel filter's growing hash
+// other hot-path kernels reworked for speed: the voxel filter's growing hash
 // table and the fused 3-column solve of the Eigen LDLT backend.
 #include <Eigen/SparseCholesky>
 #include <catch2/catch.hpp>

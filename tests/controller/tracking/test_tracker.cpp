@@ -331,7 +331,7 @@ TEST_CASE("Tracker: start offset 3 cm + 10 deg recovers below 5 mm by frame 5 wi
         CHECK(on.rms[k] < 0.005);
       }
       if (f.name == "sheet") {
-        // Negative control for the session-6 fix: the passes' ICP with the normal path's
+        // Negative control for the all-points passes: the passes' ICP with the normal path's
         // strided 300-point subsample (stride 4 on the 38-column sheet keeps only the even
         // columns, so never the +x edge) settles ~6 mm off along x (measured 5.9-6.8 mm).
         const auto strided = run(true, 300);
@@ -379,8 +379,8 @@ TEST_CASE("Tracker: the recovery start phase is quiet on aligned starts", "[trac
       }
 }
 
-// Session 5 reported that recovery point_weight 0.3 / 3, crop_margin 3 cm and fit_margin 1 cm
-// gave the same start-offset figures as the defaults. They do reach the passes: on the sheet
+// Recovery point_weight 0.3 / 3, crop_margin 3 cm and fit_margin 1 cm give the same
+// start-offset figures as the defaults on the sheet, yet they do reach the passes: on the sheet
 // the point weight is inert by geometry (flat source, see the ICP test "point-to-point weight
 // is inert on a flat sheet") and the synthetic scene holds nothing but the object, so any crop
 // margin that keeps the whole sheet crops the same cloud. Here each option changes the

@@ -209,7 +209,7 @@ TEST_CASE("Rigid ICP recovers a known motion with both metrics", "[tracking][icp
 }
 
 // Why RecoveryOptions::icp.point_weight 0.3 / 1 / 3 gave the same start-offset figures on the
-// sheet (session 5): on a flat source (coplanar points, one normal) the point-to-plane step
+// sheet: on a flat source (coplanar points, one normal) the point-to-plane step
 // decouples exactly — the normal DOFs (v_n, tilt) move points only along n, the tangential
 // ones (in-plane v, spin) only within the plane — so the point-to-point weight scales the two
 // blocks separately and the step, hence the whole ICP, does not depend on it (> 0). Negative

@@ -2,7 +2,7 @@
 //   render_bench [--frames N] [--out DIR]   (default 300 frames; ctest runs a smoke test with 5)
 // With --out, also writes a figure (figure.png), the noisy depth (depth_mm.png, 16-bit) and the
 // clouds (cloud.pcd, cloud_organised.pcd) of the benchmark scene at 424×240.
-// Scene as in ../shared/notes/render-pcl-solvers.md §1.5: an animated cloth (30×20 vertices) and
+// Scene: an animated cloth (30×20 vertices) and
 // a rope tube (16 sides × 100 segments) re-uploaded every frame, plus a table and two gripper
 // boxes; camera at DefaultCameraPose(). Also reports points per frame for the cloth and a
 // volume (shoe-sole slab, octagonal foam cylinder) alone at the default pose, noise on.

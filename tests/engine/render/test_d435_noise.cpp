@@ -77,7 +77,7 @@ TEST_CASE("axial sigma at 0.5, 1 and 2 m is within 10 % of Z^2 s/(f B) for the s
       CHECK(std::abs(rms - sqrt_bug) > 0.10 * sqrt_bug);
     }
   }
-  // Published anchor values (notes §1.8): 7.5 mm at 1 m at 424×240, 3.8 mm at 848×480.
+  // Published anchor values (docs/camera.md): 7.5 mm at 1 m at 424×240, 3.8 mm at 848×480.
   CHECK(AxialSigma({}, 212.115, 1.0) == Approx(0.00754).margin(5e-5));
   CHECK(AxialSigma({}, 424.23, 1.0) == Approx(0.00377).margin(5e-5));
 }
@@ -301,7 +301,7 @@ TEST_CASE("pixels next to holes keep the fronto-parallel sigma when edge effects
 
 TEST_CASE("temporal noise is the per-frame share of the variance, renders are bit-stable", "[render][noise][slow]") {
   // Per-pixel temporal σ over frames = √(1 − static_fraction)·σ_model: the static (fixed-pattern)
-  // part does not change between frames. Also: re-rendering gives bit-identical depth (notes §1.6).
+  // part does not change between frames. Also: re-rendering gives bit-identical depth.
   const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
   const DepthImage clean = PlaneAt(K, 1.0);
   DepthImage again = PlaneAt(K, 1.0);

@@ -70,7 +70,7 @@ TEST_CASE("tilted plane, off-centre principal point: depth error < 1e-4 m (half-
   INFO("max |Z - Z_ray| = " << max_err << " m over " << valid << " px");
   CHECK(valid > K.width * K.height / 2);
   CHECK(max_err < 1e-4);
-  CHECK(max_err < 1e-5);  // measured ~5e-7 (notes §1.4): a much larger value means a projection bug
+  CHECK(max_err < 1e-5);  // measured ~5e-7: a much larger value means a projection bug
 
   // Negative control: the same render judged with a principal point off by half a pixel (what a
   // projection without the +0.5 offset renders) must fail the 1e-4 m bound by far.
@@ -283,6 +283,6 @@ TEST_CASE("a renderer on another thread gets its own context and the same depth"
     r.Render(K, X_WC, {&inst, 1}, &there, true);
   });
   worker.join();
-  CHECK(there.z == here.z);  // llvmpipe is bit-stable (notes §1.6)
+  CHECK(there.z == here.z);  // llvmpipe is bit-stable
   CHECK(there.id == here.id);
 }

@@ -1,5 +1,5 @@
 #pragma once
-/// `softbench jacobians` (issue 7, Jacobian comparison): run one episode and, at chosen servo
+/// `softbench jacobians` (Jacobian comparison): run one episode and, at chosen servo
 /// frames, compute every Jacobian variant (paper, exact, numeric, laplacian,
 /// diminishing-rigidity, sim) on the same tracked state, and compare them:
 ///   rel_err_vs_numeric / _vs_sim  ‖J − J_ref‖_F / ‖J_ref‖_F (J_sp, all 6 m columns);

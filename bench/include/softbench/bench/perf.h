@@ -1,5 +1,5 @@
 #pragma once
-/// Speed and scaling (issue 7): the `softbench perf` command and the per-stage kernels it
+/// Speed and scaling: the `softbench perf` command and the per-stage kernels it
 /// shares with the micro-benchmark program `softbench_micro` (bench/micro/).
 ///
 /// Two kinds of numbers, never mixed:

@@ -4,7 +4,7 @@
 /// Every cell is one episode run as a child `softbench run SCENARIO --out DIR/<id>.tmp-<pid>`
 /// (crash-isolated, own GL context). When the child ends, the temp folder is renamed to
 /// DIR/<id>: a cell folder holding summary.json is finished, a `*.tmp-*` folder never is.
-/// Consequences (issue 8): kill -9 of the parent leaves finished cells plus temp folders
+/// Consequences: kill -9 of the parent leaves finished cells plus temp folders
 /// (children die with the parent through PR_SET_PDEATHSIG), and `resume` skips the finished
 /// cells and deletes the temp folders of the cells it is about to run.
 /// SIGINT/SIGTERM: no new cells start, the cells in flight are killed and their temp folders

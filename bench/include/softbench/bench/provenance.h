@@ -1,5 +1,5 @@
 #pragma once
-/// Provenance of a run (CONVENTIONS §13): what built it, where and when it ran.
+/// Provenance of a run: what built it, where and when it ran.
 #include <nlohmann/json.hpp>
 #include <string>
 

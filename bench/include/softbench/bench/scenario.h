@@ -1,5 +1,5 @@
 #pragma once
-/// A scenario is data (CONVENTIONS §13): one YAML file in assets/scenarios/ per task, with an
+/// A scenario is data: one YAML file in assets/scenarios/ per task, with an
 /// explicit seed. Every field has an in-class default; `LoadScenario` fills in the defaults,
 /// validates every key (unknown keys and bad values -> std::invalid_argument naming the file,
 /// the key path and the value, with a did-you-mean for misspelt keys), and `ToYaml` writes the
@@ -125,7 +125,7 @@ struct ServoSpec {
   int jacobian_every = 0;
   /// `sim` only: model stiffness of the Jacobian's Bullet clone = this × the true stiffness
   /// (E for tet kinds, stretch and bend for mass-spring kinds) [-]; the stiffness-mismatch
-  /// baseline (issue 7). The ground truth is never changed.
+  /// baseline. The ground truth is never changed.
   double sim_stiffness_scale = 1.0;
   bool operator==(const ServoSpec&) const = default;
 };

@@ -1,5 +1,5 @@
 #pragma once
-/// Sweeps (assets/sweeps/*.yaml, issue 7): a cartesian product of scenario key values × seeds,
+/// Sweeps (assets/sweeps/*.yaml): a cartesian product of scenario key values × seeds,
 /// one episode per cell, run through the cell pool (process_pool.h: child processes, temp
 /// folder + rename per cell, --resume, SIGINT/SIGTERM).
 ///

@@ -19,7 +19,7 @@
 /// always after at least one Observe. Exceptions thrown by any method end the episode with
 /// status `error` and a message naming the controller.
 ///
-/// Frames/units: world W (z up), [m], [rad], [s]; twists as common/geometry.h (v of the gripper
+/// Frames/units: world W (z up), [m], [rad], [s]; twists as softbench/common/geometry.h (v of the gripper
 /// origin and ω, both in W). This header depends on softbench::common only.
 #include <limits>
 #include <string>
@@ -41,7 +41,7 @@ struct Diagnostics {
   void Label(std::string name, std::string v) { labels.emplace_back(std::move(name), std::move(v)); }
 };
 
-/// The camera as calibrated: intrinsics and its pose in W (OpenCV axes, common/camera.h).
+/// The camera as calibrated: intrinsics and its pose in W (OpenCV axes, softbench/common/camera.h).
 struct CameraModel {
   CameraIntrinsics K;
   Isometry3 X_WC = Isometry3::Identity();

@@ -1,6 +1,6 @@
 #pragma once
 /// Small SE(3) helpers shared by the baseline controllers, in the Twist convention of
-/// common/geometry.h (v of the gripper origin and ω, both in the world frame W, [v; ω]).
+/// softbench/common/geometry.h (v of the gripper origin and ω, both in the world frame W, [v; ω]).
 #include <vector>
 
 #include "softbench/common/geometry.h"

@@ -1,5 +1,5 @@
 #pragma once
-/// Exact second-order ARAP quantities (DESIGN.md §3), used by the "exact" Jacobian.
+/// Exact second-order ARAP quantities (docs/math.md), used by the "exact" Jacobian.
 ///
 /// With F_i = Σ_j w_ij e_ij e^u_ijᵀ and the polar decomposition F_i = R_i P_i, a variation ds
 /// rotates R_i by dR_i = R_i [ω_i]× with

@@ -10,9 +10,8 @@
 ///  for one).
 ///  - KNearest: nanoflann k-d tree behind a PIMPL (nanoflann stays a private dependency),
 ///    built on the first KNearest after a Build (only the rest-normal estimation uses it).
-/// The name is historical (the whole index was a k-d tree). Notes on k-d trees:
-/// ../shared/notes/render-pcl-solvers.md §2.2 (Debian's PCL KdTreeFLANN pays ~3 µs of
-/// OpenMP overhead per query; nanoflann does not). Not thread-safe (the grids and KNearest
+/// The name is historical (the whole index was a k-d tree). nanoflann, not PCL's KdTreeFLANN:
+/// Debian's PCL build pays ~3 µs of OpenMP overhead per query, nanoflann does not. Not thread-safe (the grids and KNearest
 /// build lazily, in const queries).
 #include <memory>
 

@@ -28,11 +28,11 @@
 
 namespace sb::tracking {
 
-/// The start-offset recovery of step 3 (issue #4: a start shape a few cm and ~10° off). The
+/// The start-offset recovery of step 3 (a start shape a few cm and ~10° off). The
 /// normal path fails there twice: the crop box (previous p^c + 1 cm) cuts off the far end of
 /// the cloud — the only part that shows a slide along a rope or within a sheet's plane — and
 /// the ARAP fit turns the rigid offset it is given into a deformation. No per-frame residual
-/// tells a slid start from an aligned frame (measured, session 5): the ICP RMS (3–5 mm either
+/// tells a slid start from an aligned frame (measured): the ICP RMS (3–5 mm either
 /// way), the uncovered object points, the cloud–model centroid gap (biased 5–20 mm when
 /// aligned) and the fraction of the cloud outside the model's box (σ-level depth noise on a
 /// sheet: 4–8 % at 4 mm, a bending free rope leaves its box every frame) all overlap. So the
@@ -40,7 +40,7 @@ namespace sb::tracking {
 /// step-3 ICP it runs up to `max_passes` re-crops with `crop_margin` + rigid ICP `icp`
 /// (strong point-to-point term, many iterations, all visible points: the normal path's
 /// strided subsample drops the sheet's +x edge column and left it 6.4 mm off in-plane,
-/// README session 6), then crops with `fit_margin` for the
+/// controller/tracking/README.md), then crops with `fit_margin` for the
 /// deformation and skips it (`rigid_only`) while the passes moved a node by more than
 /// `settle_motion`. The phase ends on the first frame whose passes move no node by more than
 /// `settle_motion` (an aligned start: frame 0), after `max_frames` frames, or on a frame the
@@ -103,7 +103,7 @@ struct TrackerOptions {
 /// λ = 2 (prior : data 1 : 2, between the paper's 1 : 10 — nearly every rope lattice node is
 /// "matched", so Γ = 0.1 there — and `LatticeFitOptions::CameraTuned()`'s 2 : 1). Rest of the
 /// fit options at their defaults. Why between (bench episodes, measured with the bench's
-/// 3 correspondence rounds, controller/tracking/README.md session 5):
+/// 3 correspondence rounds, controller/tracking/README.md):
 ///  - the paper's weak prior lets the lattice drift in the modes the 1 cm rope's surface
 ///    barely observes (slide/twist about the axis, the nodes 1.5 cm off it): T1.3 seed 3
 ///    tracking RMSE mean / max 7.1 / 12.3 mm, lattice 11.6 mm at true 2.7 mm, stalled;

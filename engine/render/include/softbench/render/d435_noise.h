@@ -1,7 +1,7 @@
 #pragma once
 /// Intel RealSense D435-like depth noise, applied to a clean depth image.
 ///
-/// Model (see ../shared/notes/render-pcl-solvers.md §1.8), computed in disparity space
+/// Model (docs/camera.md, with its sources), computed in disparity space
 /// d = f·B/Z [px] with f = K.fx of the stream used:
 ///   d' = d + σ_d · (√a·n_static + √(1−a)·n_frame),  Z' = f·B / d'
 /// which gives σ_Z = Z²·σ_d/(f·B) to first order: Intel's "RMS error = Z²·subpixel/(f·B)"

@@ -4,7 +4,7 @@
 /// Every object is built by the project in its own frame O and placed in the world by
 /// X_WO (world z up, gravity −z). Units: SI ([m], [kg], [Pa], [N/m], [s]).
 ///
-/// Two model families (see ../shared/notes/bullet-ground-truth.md for the measurements):
+/// Two model families (docs/engine.md gives the measurements behind them):
 ///  - tet bodies (rope, paper, foam_block, shoe_sole, foam_cylinder, convoluted_foam, custom):
 ///    linear tetrahedra, stiffness = Young's modulus E [Pa] and Poisson ratio ν.
 ///  - mass-spring bodies (string, cloth): clamped-SPD springs, stiffness = per-link stretch
@@ -46,7 +46,7 @@ bool IsTetKind(ObjectKind kind);
 /// Smith mapping (measured here: foam 16×5×5 E = 1e5 sag 4.173 mm both), and 30 % cheaper
 /// per quasi-static command (0.26 s vs 0.38 s, foam block, 120 Hz, 2 busy cores).
 /// kNeoHookeanSmith: btDeformableNeoHookeanForce with μ = 4/3 μ_L, λ = λ_L + 5/6 μ_L and
-/// damping 0 (its damping is not rotation invariant, notes §3.4).
+/// damping 0 (its damping is not rotation invariant: docs/engine.md).
 enum class ElasticModel { kLinearElasticity, kNeoHookeanSmith };
 
 struct Material {

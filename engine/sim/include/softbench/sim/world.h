@@ -61,7 +61,7 @@ struct DivergenceOptions {
 enum class CgPreconditioner { kNone, kStepCholesky };
 
 struct WorldOptions {
-  double dt = 1.0 / 120.0;              ///< step [s]; equilibria do not depend on it (notes §5.1)
+  double dt = 1.0 / 120.0;              ///< step [s]; equilibria do not depend on it (docs/engine.md)
   Vec3 gravity_W = Vec3(0, 0, -9.81);   ///< [m/s²]
   /// Krylov (CG) tolerance [-], relative: Bullet stops when rᵀP⁻¹r < tol·min(1, bᵀP⁻¹b)
   /// (P the preconditioner, b the right-hand side).
