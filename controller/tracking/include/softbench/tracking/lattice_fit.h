@@ -46,47 +46,28 @@ struct LatticeFitOptions {
   TrackingSystem system = TrackingSystem::kSymmetric;
   SparseBackend backend = SparseBackend::kAuto;
   /// Γ at nodes of tets holding matched points [-] (paper: 0.1, the default). 0.1 weakens the
-  /// ARAP prior exactly where the nearest-neighbour targets pull, and their tangential bias
-  /// (a target is the nearest cloud point, up to half a 5 mm voxel off along the surface)
-  /// then bends the lattice: on the engine ground truth (test_tracking_floor.cpp) the tracked
-  /// error was 8–20× the representation floor, mostly tangential. `CameraTuned()` (Γ = 1,
-  /// λ = 0.5) measured noise-free / noisy final RMS: Bullet rope 2.80 / 2.70 -> 1.25 / 1.17 mm,
-  /// paper 1.69 / 1.67 -> 1.24 / 1.18, foam 3.30 / 2.98 -> 1.93 / 1.86 (floors 0.13, 0.16,
-  /// 0.31 mm); synthetic scripts (tracking_script.h, noise-free) held rope 7.5 -> 1.15 mm, held
-  /// volume 2.3 -> 2.2, free sheet 5.4 -> 4.4, held sheet 1.29 -> 1.51. Not the default: in
-  /// the bench's T1.2 seed 3 servo episode (tests/bench/test_rope_slip.cpp) it stalled at
-  /// 30.5 mm true RMSE (tracking max 10.3 mm) where the paper's weights converge; see
-  /// controller/tracking/README.md. Γ = 1, λ = 1: foam 2.09 mm; Γ = 0.3, λ = 1: rope / paper /
-  /// foam 1.87 / 1.30 / 2.46 mm.
+  /// ARAP prior exactly where the nearest-neighbour targets pull, so their tangential bias (a
+  /// target is the nearest cloud point, up to half a voxel off along the surface) can bend the
+  /// lattice; `CameraTuned()` (Γ 1, λ 0.5) tracks the engine ground truth closer but lags a
+  /// sudden slip of a servoed rope. Measurements: controller/tracking/README.md.
   double gamma_matched = 0.1;
   double gamma_other = 1.0;    ///< Γ elsewhere (paper: 1) [-]
   double data_weight = 1.0;    ///< λ on the data term (paper: 1) [-]
-  /// Flip-flop cap (paper: converges in 5–8). Frames are warm-started from the previous one.
-  /// Engine ground truth, tolerance 1e-4: frames within tolerance at the cap of 10: rope 6/32,
-  /// paper 4/32, foam 32/32 (cap 20: 13, 32, 32; Anderson depth 5: 32/32 each in 4–5
-  /// iterations), same errors to 0.02 mm in all three; flip-flop to 1e-5 (cap 100) changed the
-  /// error by < 0.1 mm. Measured 5 instead of 10 (Γ 0.1, λ 1; ARAP 0.79 -> 0.47 ms on T2.1):
-  /// tracking RMSE unchanged (T2.1 3.96 -> 3.95 mm, T1.2 3.44 -> 3.56 mm, engine ground
-  /// truth rope/paper/foam 2.80/1.69/3.30 -> 2.66/1.66/3.32 mm), but the recovery from a
-  /// 3 cm + 10° start offset slowed (rope/sheet/volume 19.2/10.4/5.5 mm after 15 frames,
-  /// failing its regression bound), so the default stays 10.
+  /// Flip-flop cap (paper: converges in 5–8). Frames are warm-started from the previous one,
+  /// so most frames stop here close to the fixed point; 5 slowed the start-offset recovery
+  /// (controller/tracking/README.md, "Flip-flop convergence").
   int max_iterations = 10;
   /// Converged when the estimated distance of s to the flip-flop's fixed point is below
   /// tolerance [m]: max_i ‖Δs_i‖ of the last iteration times max(1, ρ/(1 − ρ)), ρ the
   /// recent ratio of successive steps (the flip-flop converges linearly, so the remaining
-  /// steps form a geometric series); the first iteration's step alone. A bare step test
-  /// (the old rule) says "converged" too early when ρ is near 1, the slow bending modes.
-  /// Measured on the fixtures (test_tracking_stages.cpp) the true distance was within 1.8× of
-  /// the estimate (the ratio still rises in the first iterations) and the last step 3–10×
-  /// below it. Default 0.1 mm: 1/20 of the 2 mm accuracy target and 1/27 of the D435 σ
-  /// (2.7 mm at 0.6 m); iterating closer changed the tracked error by < 0.1 mm (see max_iterations).
+  /// steps form a geometric series); the first iteration's step alone. A bare step test says
+  /// "converged" too early when ρ is near 1 (the slow bending modes). 0.1 mm is 1/20 of the
+  /// 2 mm accuracy target.
   double tolerance = 1e-4;
   /// Also converged when an iteration lowers the fit energy E (the symmetric system's
   /// objective, see above; also evaluated for kPaper) by less than this fraction of E [-].
-  /// 0 disables the test (only `tolerance` then stops the flip-flop). Off by default:
-  /// measured (tracking_bench, noisy ping-pong) 1e-3 cuts the flip-flop from 10 (capped) to
-  /// 3–4 iterations per frame (deformation ~0.85 -> ~0.35 ms), but it let slow tangential
-  /// modes lag in the scripted tests (free sheet 8.6 mm, rope with known nodes 5.3 vs 3.2 mm).
+  /// 0 disables the test (only `tolerance` then stops the flip-flop). Off by default: it stops
+  /// early while slow tangential modes still lag (controller/tracking/README.md).
   double energy_tolerance = 0.0;
   /// Rotations by Higham's scaled Newton polar iteration (SVD fallback when det F <= 0)
   /// instead of a 3×3 SVD per node: the same rotation, a fraction of the cost.
@@ -99,11 +80,9 @@ struct LatticeFitOptions {
   bool warm_rotations = true;
   /// Anderson acceleration of the flip-flop (symmetric system only; ignored for kPaper):
   /// extrapolate from the last `anderson_depth` iterates, energy-guarded (a step that does
-  /// not lower E falls back to the plain one). 0 = off. Same fixed point in fewer iterations
-  /// (micro sheet frame: converged in 8 instead of > 10; fixtures 14–23 instead of 30–62).
-  /// Off by default: at a cap of 10 it cost as much per frame as it saved (T2.1: ARAP 0.80
-  /// vs 0.79 ms, tracking RMSE 3.93 vs 3.96 mm), at a cap of 5 it gained nothing, and on the
-  /// synthetic rope with known nodes + ICP (20 iterations) it tracked worse (7.2 vs 3.2 mm).
+  /// not lower E falls back to the plain one). 0 = off. Same fixed point in fewer iterations,
+  /// but off by default: at the cap of 10 it costs as much per frame as it saves
+  /// (controller/tracking/README.md).
   int anderson_depth = 0;
   void Validate(const std::string& prefix = "fit") const;
   /// Γ = 1 (uniform), λ = 0.5: the weights measured best on the camera ground truth (see
