@@ -17,7 +17,7 @@ function(softbench_add_test name)
                        PROPERTIES LABELS slow ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 endfunction()
 
-foreach(sub common engine/sim engine/render controller/lattice controller/tracking controller/servo controller/baselines bench python)
+foreach(sub common engine/sim engine/render controller/lattice controller/tracking controller/servo controller/baselines bench python repo)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
