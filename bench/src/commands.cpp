@@ -176,7 +176,7 @@ int ListCommand() {
 int ResolveCommand(const std::string& scenario, const std::vector<std::string>& set) {
   std::vector<SourcedOverride> ov;
   for (const auto& x : set) ov.push_back({x, "--set"});
-  std::cout << ToYaml(LoadScenarioWithSources(ResolveScenarioPath(scenario), ov));
+  std::cout << ToYaml(ResolveForRun(LoadScenarioWithSources(ResolveScenarioPath(scenario), ov)));
   return 0;
 }
 

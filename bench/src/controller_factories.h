@@ -14,6 +14,10 @@ class Controller;
 namespace sb::bench {
 struct Scenario;
 std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario& s);
+/// Fills every null `tracking` key with the value the arap controller's tracker uses for this
+/// object kind and these weights (tracking::TrackerOptionsFor), so the resolved scenario says
+/// what runs. A no-op in the parsers-only build.
+void ResolveTrackingDefaults(Scenario* s);
 std::unique_ptr<ctrl::Controller> MakePythonController(const Scenario& s);
 std::unique_ptr<ctrl::Controller> MakePoseReplayController(const Scenario& s);
 std::unique_ptr<ctrl::Controller> MakeAdaptiveController(const Scenario& s);

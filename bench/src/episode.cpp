@@ -5,19 +5,23 @@
 #include "softbench/bench/controllers.h"
 #include "softbench/bench/episode.h"
 #include "softbench/bench/results_io.h"
+#include "controller_factories.h"
 
 namespace sb::bench {
 
 bool EpisodesAvailable() { return true; }
 
-namespace {
-Scenario Resolved(const Scenario& scenario) {
+Scenario ResolveForRun(const Scenario& scenario) {
   Scenario s = scenario;
   ResolveEngineDefaults(&s);           // throws std::invalid_argument for a bad object spec
   s.Validate(s.name + " (resolved)");  // rules that need the engine's sizes (grasp points on the object)
   FillControllerDefaults(&s);
+  ResolveTrackingDefaults(&s);
   return s;
 }
+
+namespace {
+Scenario Resolved(const Scenario& scenario) { return ResolveForRun(scenario); }
 void CheckOptions(const EpisodeOptions& o) {
   if (!(o.max_wall_seconds >= 0))
     throw std::invalid_argument(fmt::format("max_wall_seconds = {}: must be >= 0 (0 = no cap)", o.max_wall_seconds));

@@ -150,8 +150,7 @@ void EpisodeRunner::Setup() {
     if (auto* a = dynamic_cast<arap::ArapController*>(ctrl_.get()); a && s_.servo.jacobian == "sim") {
       // The simulator's own Jacobian: finite differences on clones of the ground truth with
       // the model stiffness (sim_jacobian.h); privileged, read-only.
-      SimJacobianOptions jo;
-      jo.stiffness_scale = s_.servo.sim_stiffness_scale;
+      const SimJacobianOptions jo = SimJacobianOptionsFor(s_.servo);
       a->SetJacobianFactory([this, jo](const lattice::LatticeModel& m, const servo::NodePartition& part) {
         auto sj = std::make_shared<SimJacobian>(m, part.servoed, scene_->Samples(), scene_->RestSamples(), jo);
         auto fn = [this, sj](const servo::JacobianInput&) { return sj->Compute(scene_->World()); };

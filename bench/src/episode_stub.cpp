@@ -10,6 +10,12 @@ namespace sb::bench {
 
 bool EpisodesAvailable() { return false; }
 
+Scenario ResolveForRun(const Scenario& scenario) {
+  Scenario s = scenario;
+  FillControllerDefaults(&s);
+  return s;
+}
+
 nlohmann::json RunEpisode(const Scenario& s, const std::string& dir, const EpisodeOptions&,
                           std::unique_ptr<ctrl::Controller>) {
   WriteEpisodeHeader(s, dir);
@@ -28,6 +34,7 @@ nlohmann::json RunEpisode(const Scenario& s, const std::string& dir, const Episo
 // The parsers-only build registers the controllers' names and options but cannot build them.
 #include "controller_factories.h"
 namespace sb::bench {
+void ResolveTrackingDefaults(Scenario*) {}
 std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario&) {
   throw std::invalid_argument("episode runner not built");
 }

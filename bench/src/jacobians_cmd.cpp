@@ -144,8 +144,7 @@ class Comparison {
         if (n != "sim") providers_[n] = servo::MakeJacobian(n, *c.model, part, jo);
       for (const auto& ck : checks_) providers_[ck.name] = servo::MakeNumericJacobian(*c.model, part, ck.options);
       arap_.emplace(*c.model, part.AllGripped());
-      SimJacobianOptions so;
-      so.stiffness_scale = c.scenario->servo.sim_stiffness_scale;
+      const SimJacobianOptions so = SimJacobianOptionsFor(c.scenario->servo);
       sim_.emplace(*c.model, part.servoed, *c.samples, *c.p_u, so);
       mask_ = servo::MaskBasis(servo::ActionMaskFromString(c.scenario->servo.action_mask), Vec3::UnitZ());
       grippers_ = m;

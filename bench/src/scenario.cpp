@@ -125,6 +125,8 @@ void Describe(Ar& ar, ServoSpec& s) {
   ar.Field("damping", s.damping, InRange(0.0, 1e6));
   ar.Field("jacobian_every", s.jacobian_every, IntInRange(0, 100000));  // 0 = auto (see scenario.h)
   ar.Field("sim_stiffness_scale", s.sim_stiffness_scale, PositiveAtMost(1e6));
+  ar.Field("sim_settle_tolerance", s.sim_settle_tolerance, PositiveAtMost(0.01));
+  ar.Field("sim_settle_max_time", s.sim_settle_max_time, PositiveAtMost(600.0));
 }
 
 template <class Ar>
@@ -190,10 +192,63 @@ void Describe(Ar& ar, PlannerSpec& p) {
   ar.Field("switch_threshold", p.switch_threshold, PositiveAtMost(1.0));
 }
 
+// A check of an optional key: null passes (the preset's value), a value must pass `c`.
+template <class T>
+yamlio::Check<std::optional<T>> Opt(yamlio::Check<T> c) {
+  return [c](const std::optional<T>& v) { return v ? c(*v) : std::string(); };
+}
+
+template <class Ar>
+void Describe(Ar& ar, TrackingFitSpec& f) {
+  ar.Field("gamma_matched", f.gamma_matched, Opt(PositiveAtMost(1e3)));
+  ar.Field("gamma_other", f.gamma_other, Opt(PositiveAtMost(1e3)));
+  ar.Field("data_weight", f.data_weight, Opt(PositiveAtMost(1e3)));
+  ar.Field("max_iterations", f.max_iterations, Opt(IntInRange(1, 1000)));
+  ar.Field("tolerance", f.tolerance, Opt(PositiveAtMost(1.0)));
+  ar.Field("energy_tolerance", f.energy_tolerance, Opt(InRange(0.0, 1.0)));
+  ar.Field("anderson_depth", f.anderson_depth, Opt(IntInRange(0, 20)));
+}
+
+template <class Ar>
+void Describe(Ar& ar, TrackingIcpSpec& i) {
+  ar.Field("metric", i.metric, Opt(OneOf({"point_to_plane", "point_to_point"})));
+  ar.Field("point_weight", i.point_weight, Opt(InRange(0.0, 1e3)));
+  ar.Field("max_iterations", i.max_iterations, Opt(IntInRange(1, 1000)));
+  ar.Field("tolerance", i.tolerance, Opt(PositiveAtMost(1.0)));
+  ar.Field("with_known_nodes", i.with_known_nodes);
+}
+
+template <class Ar>
+void Describe(Ar& ar, TrackingMatchSpec& m) {
+  ar.Field("two_way", m.two_way);
+  ar.Field("max_distance", m.max_distance, Opt(PositiveAtMost(1.0)));
+}
+
+template <class Ar>
+void Describe(Ar& ar, TrackingRecoverySpec& r) {
+  ar.Field("enabled", r.enabled);
+  ar.Field("max_frames", r.max_frames, Opt(IntInRange(1, 10000)));
+  ar.Field("min_frames", r.min_frames, Opt(IntInRange(1, 10000)));
+  ar.Field("max_passes", r.max_passes, Opt(IntInRange(1, 100)));
+  ar.Field("icp_iterations", r.icp_iterations, Opt(IntInRange(1, 1000)));
+  ar.Field("icp_point_weight", r.icp_point_weight, Opt(InRange(0.0, 1e3)));
+  ar.Field("rigid_only", r.rigid_only);
+  ar.Field("crop_margin", r.crop_margin, Opt(InRange(0.0, 1.0)));
+  ar.Field("fit_margin", r.fit_margin, Opt(InRange(0.0, 1.0)));
+  ar.Field("min_motion", r.min_motion, Opt(InRange(0.0, 1.0)));
+  ar.Field("settle_motion", r.settle_motion, Opt(InRange(0.0, 1.0)));
+}
+
 template <class Ar>
 void Describe(Ar& ar, TrackingSpec& t) {
   ar.Field("weights", t.weights, OneOf({"auto", "paper", "camera", "linear"}));
   ar.Field("linear_correspondence_rounds", t.linear_correspondence_rounds, IntInRange(1, 20));
+  ar.Field("correspondence_rounds", t.correspondence_rounds, Opt(IntInRange(1, 20)));
+  ar.Field("crop_margin", t.crop_margin, Opt(InRange(0.0, 1.0)));
+  ar.Field("fit", t.fit);
+  ar.Field("icp", t.icp);
+  ar.Field("correspondences", t.correspondences);
+  ar.Field("recovery", t.recovery);
 }
 
 template <class Ar>

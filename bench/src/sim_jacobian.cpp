@@ -4,9 +4,18 @@
 #include <cmath>
 #include <limits>
 
+#include "softbench/bench/scenario.h"
 #include "softbench/common/check.h"
 
 namespace sb::bench {
+
+SimJacobianOptions SimJacobianOptionsFor(const ServoSpec& servo) {
+  SimJacobianOptions o;
+  o.stiffness_scale = servo.sim_stiffness_scale;
+  o.settle.window_tol = servo.sim_settle_tolerance;
+  o.settle.max_time = servo.sim_settle_max_time;
+  return o;
+}
 
 void SimJacobianOptions::Validate(const std::string& p) const {
   if (!(step > 0) || !std::isfinite(step)) InvalidArgument(p + ".step", step, "must be finite and > 0");

@@ -35,6 +35,8 @@
 
 namespace sb::bench {
 
+struct ServoSpec;  // softbench/bench/scenario.h
+
 struct SimJacobianOptions {
   double step = 2e-3;             ///< gripper translation step h [m]
   double rot_step = 0.02;         ///< gripper rotation step [rad]
@@ -46,6 +48,10 @@ struct SimJacobianOptions {
   sim::SettleOptions settle{.speed_tol = 5e-4, .hold_steps = 5, .window = 0.1, .window_tol = 1e-5, .max_time = 4.0};
   void Validate(const std::string& prefix = "servo.sim") const;
 };
+
+/// The options a scenario asks for (servo.sim_stiffness_scale, servo.sim_settle_tolerance,
+/// servo.sim_settle_max_time); the rest at their defaults.
+SimJacobianOptions SimJacobianOptionsFor(const ServoSpec& servo);
 
 /// The model material: the true one with its stiffness scaled (E for tet kinds; stretch and
 /// bend for mass-spring kinds). Throws std::invalid_argument for scale <= 0.

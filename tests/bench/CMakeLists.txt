@@ -31,6 +31,12 @@ add_test(NAME bench_figures_timeout
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/figures_timeout.cmake)
 set_tests_properties(bench_figures_timeout PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
 
+# `softbench resolve` prints what a run writes as scenario.resolved.yaml.
+add_test(NAME bench_resolve_matches_run
+         COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/resolve_matches_run
+                 -DASSETS=${PROJECT_SOURCE_DIR}/assets/scenarios -P ${CMAKE_CURRENT_SOURCE_DIR}/resolve_matches_run.cmake)
+set_tests_properties(bench_resolve_matches_run PROPERTIES LABELS quick ENVIRONMENT "GALLIUM_DRIVER=llvmpipe;LP_NUM_THREADS=0")
+
 # The bench's "sim" Jacobian (needs the engine and controller; private header in bench/src).
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
   softbench_add_test(test_sim_jacobian SOURCES test_sim_jacobian.cpp LIBS softbench::bench)

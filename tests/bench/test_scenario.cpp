@@ -143,3 +143,31 @@ TEST_CASE("edit distance", "[bench][scenario]") {
   CHECK(EditDistance("", "abc") == 3);
   CHECK(EditDistance("kitten", "sitting") == 3);
 }
+
+TEST_CASE("tracking keys: null = the preset, values typed and range-checked, round-trip", "[bench][scenario]") {
+  const Scenario s = ParseScenario(kMinimal, "mini.yaml");
+  CHECK_FALSE(s.tracking.fit.gamma_matched.has_value());  // null: the weights preset decides
+  CHECK_FALSE(s.tracking.recovery.enabled.has_value());
+  const std::string y = ToYaml(s);
+  for (const char* key : {"fit:", "gamma_matched: ~", "icp:", "correspondences:", "recovery:", "settle_motion: ~"})
+    CHECK(y.find(key) != std::string::npos);
+  const Scenario o = ParseScenario(kMinimal, "mini.yaml",
+                                   {ParseOverride("tracking.fit.gamma_matched=0.5"),
+                                    ParseOverride("tracking.icp.metric=point_to_point"),
+                                    ParseOverride("tracking.recovery.enabled=false"),
+                                    ParseOverride("tracking.correspondences.max_distance=0.02")});
+  CHECK(o.tracking.fit.gamma_matched == 0.5);
+  CHECK(o.tracking.icp.metric == std::string("point_to_point"));
+  CHECK(o.tracking.recovery.enabled == false);
+  CHECK(o.tracking.correspondences.max_distance == 0.02);
+  CHECK(ParseScenario(ToYaml(o), "resolved") == o);
+  CHECK_FALSE(o == s);  // negative control: the overrides are not ignored
+  CHECK_THAT(Msg([] { ParseScenario(kMinimal, "m.yaml", {ParseOverride("tracking.fit.gamma_matched=-1")}); }),
+             Catch::Contains("tracking.fit.gamma_matched = -1"));
+  CHECK_THAT(Msg([] { ParseScenario(kMinimal, "m.yaml", {ParseOverride("tracking.icp.metric=p2p")}); }),
+             Catch::Contains("point_to_plane, point_to_point"));
+  CHECK_THAT(Msg([] { ParseScenario(kMinimal, "m.yaml", {ParseOverride("tracking.recovery.max_frame=3")}); }),
+             Catch::Contains("did you mean 'tracking.recovery.max_frames'"));
+  CHECK_THAT(Msg([] { ParseScenario(kMinimal, "m.yaml", {ParseOverride("servo.sim_settle_max_time=0")}); }),
+             Catch::Contains("servo.sim_settle_max_time = 0"));
+}

@@ -39,7 +39,8 @@ void ArapController::Begin(const ctrl::EpisodeInfo& info) {
   // a stiffer ARAP prior (tracking::LinearObjectFit(): Γ = 1, λ = 2): the paper's Γ = 0.1 let
   // the tracked lattice drift in the modes the thin rope's surface barely observes.
   const tracking::TrackerOptions to =
-      tracking::TrackerOptionsFor(info.object_kind, opt_.weights, opt_.linear_correspondence_rounds);
+      tracking::TrackerOptionsFor(info.object_kind, opt_.weights, opt_.linear_correspondence_rounds,
+                                    opt_.tracker_overrides);
   tracker_.emplace(*model_, to, Isometry3::Identity());
   view_.K = info.camera.K;
   view_.X_WC = info.camera.X_WC;

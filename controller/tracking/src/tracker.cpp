@@ -362,12 +362,66 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
   return r;
 }
 
-TrackerOptions TrackerOptionsFor(const std::string& object_kind, const std::string& weights, int linear_rounds) {
+namespace {
+// Each override and the option it sets, paired once: f(override, option). icp_metric (a name
+// for an enum) is handled by the callers.
+template <class V, class O, class F>
+void EachOption(V& v, O& o, F f) {
+  f(v.correspondence_rounds, o.correspondence_rounds);
+  f(v.crop_margin, o.filter.margin);
+  f(v.icp_with_known_nodes, o.icp_with_known_nodes);
+  f(v.gamma_matched, o.fit.gamma_matched);
+  f(v.gamma_other, o.fit.gamma_other);
+  f(v.data_weight, o.fit.data_weight);
+  f(v.fit_max_iterations, o.fit.max_iterations);
+  f(v.fit_tolerance, o.fit.tolerance);
+  f(v.fit_energy_tolerance, o.fit.energy_tolerance);
+  f(v.fit_anderson_depth, o.fit.anderson_depth);
+  f(v.icp_point_weight, o.icp.point_weight);
+  f(v.icp_max_iterations, o.icp.max_iterations);
+  f(v.icp_tolerance, o.icp.tolerance);
+  f(v.two_way, o.correspondences.two_way);
+  f(v.match_distance, o.correspondences.max_distance);
+  f(v.recovery, o.recovery.enabled);
+  f(v.recovery_max_frames, o.recovery.max_frames);
+  f(v.recovery_min_frames, o.recovery.min_frames);
+  f(v.recovery_max_passes, o.recovery.max_passes);
+  f(v.recovery_icp_iterations, o.recovery.icp.max_iterations);
+  f(v.recovery_icp_point_weight, o.recovery.icp.point_weight);
+  f(v.recovery_rigid_only, o.recovery.rigid_only);
+  f(v.recovery_crop_margin, o.recovery.crop_margin);
+  f(v.recovery_fit_margin, o.recovery.fit_margin);
+  f(v.recovery_min_motion, o.recovery.min_motion);
+  f(v.recovery_settle_motion, o.recovery.settle_motion);
+}
+}  // namespace
+
+void TrackerOverrides::ApplyTo(TrackerOptions* o) const {
+  EachOption(*this, *o, [](const auto& from, auto& to) {
+    if (from) to = *from;
+  });
+  if (icp_metric) {
+    if (*icp_metric == "point_to_plane") o->icp.metric = IcpMetric::kPointToPlane;
+    else if (*icp_metric == "point_to_point") o->icp.metric = IcpMetric::kPointToPoint;
+    else InvalidArgument("tracking.icp.metric", *icp_metric, "must be point_to_plane or point_to_point");
+  }
+}
+
+TrackerOverrides TrackerOverrides::From(const TrackerOptions& o) {
+  TrackerOverrides v;
+  EachOption(v, o, [](auto& field, const auto& value) { field = value; });
+  v.icp_metric = o.icp.metric == IcpMetric::kPointToPoint ? "point_to_point" : "point_to_plane";
+  return v;
+}
+
+TrackerOptions TrackerOptionsFor(const std::string& object_kind, const std::string& weights, int linear_rounds,
+                                 const TrackerOverrides& overrides) {
   TrackerOptions to;
   const bool linear = object_kind == "rope" || object_kind == "string";
   if (linear) to.correspondence_rounds = linear_rounds;
   if (weights == "linear" || (weights == "auto" && linear)) to.fit = LinearObjectFit();
   else if (weights == "camera") to.fit = LatticeFitOptions::CameraTuned();
+  overrides.ApplyTo(&to);
   return to;
 }
 

@@ -13,7 +13,6 @@
 #include <utility>
 #include <vector>
 
-#include "env_overrides.h"
 #include "softbench/render/depth_camera.h"
 #include "softbench/render/primitives.h"
 #include "softbench/sim/world.h"

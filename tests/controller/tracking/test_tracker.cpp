@@ -459,8 +459,6 @@ TEST_CASE("Tracker: known gripper nodes are held at the gripper-given positions"
   // with, 10.3 mm without); on the Bullet rope and paper it hurts (ground-truth test), hence
   // the default (off). Both paths stay covered.
   to.icp_with_known_nodes = true;
-  if (const char* e = std::getenv("SB_TRK_ENERGY_TOL")) to.fit.energy_tolerance = std::atof(e);  // diagnostics
-  if (const char* e = std::getenv("SB_TRK_ICP_TOL")) to.icp.tolerance = std::atof(e);
   Tracker tr(m, to, sb::testing::ObjectPose(o, 0));
   const Points dense = sb::testing::DenseSurface("rope");
   const auto cam = sb::testing::DefaultCamera();
@@ -537,4 +535,37 @@ TEST_CASE("Tracker: bad input gives tracking_lost or a clear error, never NaN", 
   bad = {};
   bad.icp.max_distance = 0;
   CHECK_THROWS_WITH(Tracker(m, bad, X), Catch::Contains("tracker.icp.max_distance = 0"));
+}
+
+TEST_CASE("TrackerOptionsFor: overrides set exactly the named options; From states every value", "[tracking][tracker]") {
+  const TrackerOptions rope = TrackerOptionsFor("rope", "auto", 3);
+  CHECK(rope.correspondence_rounds == 3);
+  CHECK(rope.fit.gamma_matched == LinearObjectFit().gamma_matched);
+  CHECK(TrackerOptionsFor("paper").correspondence_rounds == 1);  // paper is not a linear kind
+  // No overrides: the preset, field for field (From/ApplyTo round-trip).
+  TrackerOverrides all = TrackerOverrides::From(rope);
+  TrackerOptions back;
+  all.ApplyTo(&back);
+  CHECK(TrackerOverrides::From(back) == all);
+  CHECK(TrackerOverrides::From(TrackerOptionsFor("rope", "auto", 3, {})) == all);
+  // Named overrides change those options only.
+  TrackerOverrides ov;
+  ov.gamma_matched = 0.25;
+  ov.icp_metric = "point_to_point";
+  ov.recovery = false;
+  ov.recovery_icp_point_weight = 3.0;
+  const TrackerOptions o = TrackerOptionsFor("rope", "auto", 3, ov);
+  CHECK(o.fit.gamma_matched == 0.25);
+  CHECK(o.icp.metric == IcpMetric::kPointToPoint);
+  CHECK_FALSE(o.recovery.enabled);
+  CHECK(o.recovery.icp.point_weight == 3.0);
+  TrackerOverrides expect = all;
+  expect.gamma_matched = 0.25;
+  expect.icp_metric = "point_to_point";
+  expect.recovery = false;
+  expect.recovery_icp_point_weight = 3.0;
+  CHECK(TrackerOverrides::From(o) == expect);
+  CHECK_FALSE(TrackerOverrides::From(o) == all);  // negative control
+  ov.icp_metric = "p2p";
+  CHECK_THROWS_WITH(TrackerOptionsFor("rope", "auto", 3, ov), Catch::Contains("tracking.icp.metric"));
 }

@@ -51,7 +51,6 @@ struct LatticeRun {
     tracking::TrackerOptions to;
     to.gripper_exclusion_radius = 0.03;  // as test_tracking_ground_truth.cpp
     to.fit = tracking::LatticeFitOptions::CameraTuned();
-    testing::ApplyEnvOverrides(&to);
     tracking::LatticeFitOptions fo = to.fit;  // the tracker's Γ and λ, iterated to convergence
     fo.max_iterations = 2000;
     fo.tolerance = 1e-7;
@@ -133,7 +132,6 @@ struct LatticeRun {
 };
 
 std::vector<std::array<int, 3>> Lattices(const std::string& name, const std::array<int, 3>& def) {
-  if (const char* e = std::getenv("SB_FLOOR_DEFAULT_ONLY"); e && std::atoi(e)) return {def};
   if (name == "rope") return {def, {29, 3, 3}, {29, 5, 5}, {43, 5, 5}};
   if (name == "paper") return {def, {15, 11, 3}, {22, 16, 3}};
   return {def, {15, 4, 4}, {15, 7, 7}, {22, 7, 7}};

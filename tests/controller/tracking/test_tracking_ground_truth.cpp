@@ -30,7 +30,6 @@ GtFigures RunGroundTruth(const std::string& name, const testing::GtCase& c, int 
   tracking::TrackerOptions to;
   to.gripper_exclusion_radius = 0.03;
   to.fit = tracking::LatticeFitOptions::CameraTuned();  // Γ = 1, λ = 0.5; the paper's weights: see below
-  testing::ApplyEnvOverrides(&to);  // diagnostics (ground_truth_scene.h); SB_GT_DEBUG: errors near the grippers
   tracking::Tracker clean(model, to), noisy(model, to);
   for (const tracking::GripperPose& g : scene.Grippers()) {
     const auto nodes = clean.NearestNodes(g.X_WG.translation(), 8);
@@ -54,17 +53,6 @@ GtFigures RunGroundTruth(const std::string& name, const testing::GtCase& c, int 
       ++fig.tracked;
       fig.finite = fig.finite && tr.LatticeShape().allFinite();
       const double rms = std::sqrt((tr.ObjectShape() - truth).colwise().squaredNorm().mean());
-      if (n == 0 && std::getenv("SB_GT_DEBUG") && k < 3) {
-        // error of the points within 3 cm of each gripper, and of the rest
-        for (int g = 0; g < 2; ++g) {
-          double e = 0;
-          int cnt = 0;
-          for (int j = 0; j < truth.cols(); ++j)
-            if ((truth.col(j) - gp[g].X_WG.translation()).norm() < 0.03) e += (tr.ObjectShape().col(j) - truth.col(j)).squaredNorm(), ++cnt;
-          std::printf("  k %d gripper %d: %d pts near, RMS %.2f mm; gripper at %.4f %.4f %.4f\n", k, g, cnt, 1e3 * std::sqrt(e / std::max(cnt, 1)),
-                      gp[g].X_WG.translation().x(), gp[g].X_WG.translation().y(), gp[g].X_WG.translation().z());
-        }
-      }
       if (n == 0) fig.trace += " " + std::to_string(static_cast<int>(std::lround(1e4 * rms)) / 10.0).substr(0, 4);
       if (n == 0) fig.final_clean = rms, fig.max_clean = std::max(fig.max_clean, rms);
       else fig.final_noisy = rms, fig.max_noisy = std::max(fig.max_noisy, rms);
@@ -86,10 +74,10 @@ TEST_CASE("Ground truth: Bullet objects bent and twisted by grippers, rendered, 
       const GtFigures f = RunGroundTruth(name, c, 16);
       CHECK(f.finite);
       CHECK(f.lost == 0);
-      // The issue's targets, on every object and every frame: <= 2 mm RMS noise-free, <= 5 mm
+      // The accuracy targets, on every object and every frame: <= 2 mm RMS noise-free, <= 5 mm
       // with the D435 noise model. Measured (max over the frames, clean / noisy): rope 1.26 /
       // 2.07 mm, paper 1.24 / 1.18, foam 1.93 / 1.86 (with the paper's weights Γ = 0.1, λ = 1,
-      // the defaults: final 2.80 / 2.70, 1.69 / 1.67, 3.30 / 2.98; SB_TRK_GAMMA=0.1 SB_TRK_LAMBDA=1). The representation floor of the same frames is 0.13 / 0.16 /
+      // the defaults: final 2.80 / 2.70, 1.69 / 1.67, 3.30 / 2.98). The representation floor of the same frames is 0.13 / 0.16 /
       // 0.31 mm (test_tracking_floor.cpp).
       CHECK(f.max_clean <= 0.002);
       CHECK(f.max_noisy <= 0.005);

@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "env_overrides.h"
 #include "lattice_floor.h"
 #include "object_fixtures.h"
 #include "softbench/tracking/tracker.h"
@@ -83,7 +82,6 @@ inline ScriptResult RunScript(const ObjectFixture& f, const ScriptOptions& o,
   const Points dense = DenseSurface(f.name);
   const SyntheticCamera cam = DefaultCamera();
   tracking::TrackerOptions to = o.tracker;
-  ApplyEnvOverrides(&to);  // diagnostics (env_overrides.h)
   tracking::Tracker tracker(model, to, o.start_error * ObjectPose(o, 0));
   tracking::CameraView view{cam.K(), cam.X_WC()};
   ScriptResult res;

@@ -150,6 +150,13 @@ bool EpisodesAvailable();
 /// (results/README.md documents each).
 nlohmann::json EmptySummary(const Scenario& scenario);
 
+/// The scenario an episode runs, every default filled in: the engine's (object size,
+/// resolution, stiffness, placement, sim.dt), the controller's options, the tracker's
+/// (`tracking`). What scenario.resolved.yaml holds and `softbench resolve` prints. Throws
+/// std::invalid_argument for a scenario the engine cannot build. The parsers-only build fills
+/// the controller options only.
+Scenario ResolveForRun(const Scenario& scenario);
+
 /// Writes scenario.resolved.yaml and meta.json into out_dir (first thing an episode does).
 void WriteEpisodeHeader(const Scenario& scenario, const std::string& out_dir);
 

@@ -127,6 +127,13 @@ struct ServoSpec {
   /// (E for tet kinds, stretch and bend for mass-spring kinds) [-]; the stiffness-mismatch
   /// baseline. The ground truth is never changed.
   double sim_stiffness_scale = 1.0;
+  /// `sim` only: each clone counts as settled once no node moved more than this over the last
+  /// 0.1 s (and every free node is slower than 5e-4 m/s for 5 steps) [m]; the default is 1/200
+  /// of the 2 mm gripper step (bench/src/sim_jacobian.h).
+  double sim_settle_tolerance = 1e-5;
+  /// `sim` only: simulated-time cap of one clone's settle [s]; a clone that has not settled
+  /// by then makes the Jacobian `not_converged`.
+  double sim_settle_max_time = 4.0;
   bool operator==(const ServoSpec&) const = default;
 };
 
@@ -190,7 +197,53 @@ struct PlannerSpec {
   bool operator==(const PlannerSpec&) const = default;
 };
 
-/// Tracker settings of the episode (the controller's lattice/ARAP tracker, controller/tracking).
+/// The tracker's lattice fit (tracking::LatticeFitOptions); null = the `weights` preset's value.
+struct TrackingFitSpec {
+  std::optional<double> gamma_matched;     ///< Γ at nodes of tets holding a matched point [-]
+  std::optional<double> gamma_other;       ///< Γ elsewhere [-]
+  std::optional<double> data_weight;       ///< λ on the data term [-]
+  std::optional<int> max_iterations;       ///< flip-flop cap
+  std::optional<double> tolerance;         ///< estimated distance to the fixed point [m]
+  std::optional<double> energy_tolerance;  ///< relative energy decrease stop [-]; 0 = off
+  std::optional<int> anderson_depth;       ///< Anderson acceleration depth; 0 = off
+  bool operator==(const TrackingFitSpec&) const = default;
+};
+/// The tracker's rigid ICP on frames without gripper pre-alignment (tracking::IcpOptions).
+struct TrackingIcpSpec {
+  std::optional<std::string> metric;       ///< point_to_plane | point_to_point
+  std::optional<double> point_weight;      ///< point-to-plane: weight of the point-to-point term [-]
+  std::optional<int> max_iterations;
+  std::optional<double> tolerance;         ///< step size stop [m, rad]
+  std::optional<bool> with_known_nodes;    ///< also run ICP when >= 3 held nodes pre-align the shape
+  bool operator==(const TrackingIcpSpec&) const = default;
+};
+/// Two-way correspondences (tracking::CorrespondenceOptions).
+struct TrackingMatchSpec {
+  std::optional<bool> two_way;             ///< false: each visible point's nearest cloud point only
+  std::optional<double> max_distance;      ///< rejection radius [m]
+  bool operator==(const TrackingMatchSpec&) const = default;
+};
+/// The start-offset recovery (tracking::RecoveryOptions; runs only on frames that take the
+/// ICP with fewer than 3 held nodes, so never in a gripper-held episode).
+struct TrackingRecoverySpec {
+  std::optional<bool> enabled;
+  std::optional<int> max_frames;           ///< start phase ends after this many frames
+  std::optional<int> min_frames;           ///< ... and lasts at least this many
+  std::optional<int> max_passes;           ///< re-crop + ICP passes per frame
+  std::optional<int> icp_iterations;       ///< ICP iterations per pass
+  std::optional<double> icp_point_weight;  ///< [-]
+  std::optional<bool> rigid_only;          ///< skip the deformation while the passes still move the shape
+  std::optional<double> crop_margin;       ///< crop margin of the passes [m]
+  std::optional<double> fit_margin;        ///< crop margin of the deformation after the passes [m]
+  std::optional<double> min_motion;        ///< a pass moving no node more than this ends the passes [m]
+  std::optional<double> settle_motion;     ///< passes moving a node more than this: rigid only, phase goes on [m]
+  bool operator==(const TrackingRecoverySpec&) const = default;
+};
+
+/// Tracker settings of the arap controller (its lattice/ARAP tracker, controller/tracking):
+/// `weights` and the rounds pick tracking::TrackerOptionsFor's preset for the object kind,
+/// every other key overrides one option of it. null = the preset's value; the resolved
+/// scenario (softbench resolve, scenario.resolved.yaml) states every value.
 struct TrackingSpec {
   /// ARAP weights (Γ at matched nodes, λ on the data term): "auto" = "linear" for ropes and
   /// strings, "paper" otherwise; "paper" (Γ 0.1, λ 1), "camera"
@@ -199,6 +252,12 @@ struct TrackingSpec {
   std::string weights = "auto";
   /// Match-then-fit rounds per frame for ropes and strings (other kinds: the paper's 1).
   int linear_correspondence_rounds = 3;
+  std::optional<int> correspondence_rounds;  ///< rounds for this object, whatever its kind
+  std::optional<double> crop_margin;         ///< step 1's crop-box enlargement per side [m]
+  TrackingFitSpec fit;
+  TrackingIcpSpec icp;
+  TrackingMatchSpec correspondences;
+  TrackingRecoverySpec recovery;
   bool operator==(const TrackingSpec&) const = default;
 };
 

@@ -37,6 +37,8 @@ struct ArapOptions {
   /// Match-then-fit rounds per frame for linear objects (rope, string); others use the
   /// paper's 1. One round lets the tracked rope slide along its axis (see arap_controller.cpp).
   int linear_correspondence_rounds = 3;
+  /// Per-option tracker settings over the weights' and the object kind's (scenario `tracking`).
+  tracking::TrackerOverrides tracker_overrides;
   RegionOptions region;
   int nodes_per_gripper = 8;     ///< lattice nodes held by each gripper (the paper: 8)
   servo::ServoOptions servo;     ///< Jacobian, control law, stall rule

@@ -102,17 +102,10 @@ struct TrackerOptions {
 /// ARAP weights for gripper-held linear objects (ropes) in servo episodes: Γ = 1 everywhere,
 /// λ = 2 (prior : data 1 : 2, between the paper's 1 : 10 — nearly every rope lattice node is
 /// "matched", so Γ = 0.1 there — and `LatticeFitOptions::CameraTuned()`'s 2 : 1). Rest of the
-/// fit options at their defaults. Why between (bench episodes, measured with the bench's
-/// 3 correspondence rounds, controller/tracking/README.md):
-///  - the paper's weak prior lets the lattice drift in the modes the 1 cm rope's surface
-///    barely observes (slide/twist about the axis, the nodes 1.5 cm off it): T1.3 seed 3
-///    tracking RMSE mean / max 7.1 / 12.3 mm, lattice 11.6 mm at true 2.7 mm, stalled;
-///    Γ 1 λ 2: 3.6 / 6.3 mm, converged.
-///  - CameraTuned's stiff prior lags sudden motion: T1.2 seed 3 (ci settings) at t = 14.0 s
-///    the rope slipped on the table (true RMSE +5 mm in one frame at 0.5 mm gripper motion);
-///    tracking 5.0 -> 14.5 mm, matched points 591 -> 420 (targets beyond the 1 cm rejection),
-///    and the lattice kept a residual it never shed (27 mm lattice at 17 mm true): stalled.
-///    Γ 1 λ 2 follows it (tracking max 5.8 mm, converged at 4.1–4.6 mm true).
+/// fit options at their defaults. Why between: the paper's weak prior lets the lattice drift in
+/// the modes a thin rope's surface barely observes (slide and twist about its axis), and
+/// CameraTuned's stiff prior lags a sudden slip on the table (controller/tracking/README.md,
+/// tests/bench/test_rope_slip.cpp).
 inline LatticeFitOptions LinearObjectFit() {
   LatticeFitOptions o;
   o.gamma_matched = 1.0;
@@ -120,13 +113,50 @@ inline LatticeFitOptions LinearObjectFit() {
   return o;
 }
 
+/// Field-by-field overrides of the options TrackerOptionsFor picks (the scenario's `tracking`
+/// keys); an unset field keeps the value for the object kind and weights. Units as in the
+/// option each one sets.
+struct TrackerOverrides {
+  std::optional<int> correspondence_rounds;    ///< TrackerOptions::correspondence_rounds
+  std::optional<double> crop_margin;           ///< filter.margin [m]
+  std::optional<bool> icp_with_known_nodes;    ///< TrackerOptions::icp_with_known_nodes
+  // fit (LatticeFitOptions)
+  std::optional<double> gamma_matched, gamma_other, data_weight;  ///< Γ, Γ elsewhere, λ [-]
+  std::optional<int> fit_max_iterations;       ///< fit.max_iterations
+  std::optional<double> fit_tolerance;         ///< fit.tolerance [m]
+  std::optional<double> fit_energy_tolerance;  ///< fit.energy_tolerance [-]
+  std::optional<int> fit_anderson_depth;       ///< fit.anderson_depth
+  // icp (IcpOptions of the normal path)
+  std::optional<std::string> icp_metric;       ///< "point_to_plane" | "point_to_point"
+  std::optional<double> icp_point_weight;      ///< icp.point_weight [-]
+  std::optional<int> icp_max_iterations;       ///< icp.max_iterations
+  std::optional<double> icp_tolerance;         ///< icp.tolerance
+  // correspondences
+  std::optional<bool> two_way;                 ///< correspondences.two_way
+  std::optional<double> match_distance;        ///< correspondences.max_distance [m]
+  // start-offset recovery (RecoveryOptions)
+  std::optional<bool> recovery;                ///< recovery.enabled
+  std::optional<int> recovery_max_frames, recovery_min_frames, recovery_max_passes;
+  std::optional<int> recovery_icp_iterations;  ///< recovery.icp.max_iterations
+  std::optional<double> recovery_icp_point_weight;  ///< recovery.icp.point_weight [-]
+  std::optional<bool> recovery_rigid_only;
+  std::optional<double> recovery_crop_margin, recovery_fit_margin;  ///< [m]
+  std::optional<double> recovery_min_motion, recovery_settle_motion;  ///< [m]
+
+  /// Writes every set field into *o (validation is the tracker's: TrackerOptions::Validate).
+  void ApplyTo(TrackerOptions* o) const;
+  /// Every field set, from o: what ApplyTo would have to write to give o.
+  static TrackerOverrides From(const TrackerOptions& o);
+  bool operator==(const TrackerOverrides&) const = default;
+};
+
 /// Tracker options for an object of `object_kind` (scenario object.kind): for ropes and
 /// strings `linear_rounds` match-then-fit rounds per frame (one round lets the tracked rope
 /// slide along its barely observed axis) and, with weights "auto", LinearObjectFit(); other
 /// kinds the paper's single round. weights: "auto" | "paper" (the defaults) | "camera"
-/// (LatticeFitOptions::CameraTuned) | "linear" (LinearObjectFit).
+/// (LatticeFitOptions::CameraTuned) | "linear" (LinearObjectFit). Then `overrides`.
 TrackerOptions TrackerOptionsFor(const std::string& object_kind, const std::string& weights = "auto",
-                                 int linear_rounds = 3);
+                                 int linear_rounds = 3, const TrackerOverrides& overrides = {});
 
 enum class TrackStatus {
   kOk,            ///< tracked, flip-flop converged
