@@ -79,6 +79,7 @@ std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario& s) {
   so.jacobian = s.servo.jacobian;
   so.control.gain = s.servo.gain;
   so.control.ramp_time = s.servo.ramp;
+  so.control.axis_gains = s.servo.axis_gains;
   so.control.damping = s.servo.damping;
   so.control.max_linear_speed = s.servo.max_linear_speed;
   so.control.max_angular_speed = s.servo.max_angular_speed;

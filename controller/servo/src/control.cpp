@@ -46,6 +46,14 @@ void ControlOptions::Validate(const std::string& prefix) const {
   if (mask == ActionMask::kPlanar && !(plane_normal.norm() > 1e-9) )
     InvalidArgument(prefix + ".plane_normal.norm", plane_normal.norm(), "must be > 0 for the planar mask");
   if (!plane_normal.allFinite()) InvalidArgument(prefix + ".plane_normal", "non-finite", "must be finite");
+  bool any = false;
+  for (int i = 0; i < 6; ++i) {
+    const double a = axis_gains[static_cast<size_t>(i)];
+    if (!(a >= 0.0 && a <= 100.0))
+      InvalidArgument(prefix + ".axis_gains[" + std::to_string(i) + "]", a, "must be in [0, 100]");
+    any = any || a > 0.0;
+  }
+  if (!any) InvalidArgument(prefix + ".axis_gains", "[0, 0, 0, 0, 0, 0]", "at least one axis gain must be > 0");
 }
 
 Eigen::MatrixXd MaskBasis(ActionMask mask, const Vec3& plane_normal) {
@@ -137,10 +145,20 @@ ControlCommand ComputeCommand(const Eigen::MatrixXd& J_sp, const Eigen::VectorXd
   const double ramp = o.ramp_time > 0.0 ? std::clamp(t / o.ramp_time, 0.0, 1.0) : 1.0;
   const double kv = o.gain * ramp;
   const double kw = (o.gain_rotation > 0.0 ? o.gain_rotation : o.gain) * ramp;
+  const Eigen::Vector3d av(o.axis_gains[0], o.axis_gains[1], o.axis_gains[2]);
+  const Eigen::Vector3d aw(o.axis_gains[3], o.axis_gains[4], o.axis_gains[5]);
+  const bool unit_gains = (av.array() == 1.0).all() && (aw.array() == 1.0).all();
   for (int l = 0; l < m; ++l) {
     Twist& tw = cmd.twists[l];
-    tw.v = -kv * v.segment<3>(6 * l);
-    tw.w = -kw * v.segment<3>(6 * l + 3);
+    tw.v = (-kv * v.segment<3>(6 * l)).cwiseProduct(av);
+    tw.w = (-kw * v.segment<3>(6 * l + 3)).cwiseProduct(aw);
+    if (!full && !unit_gains) {  // keep the masked DOFs exactly zero (T1 has orthonormal columns)
+      Eigen::Matrix<double, 6, 1> t6;
+      t6 << tw.v, tw.w;
+      t6 = T1 * (T1.transpose() * t6);
+      tw.v = t6.head<3>();
+      tw.w = t6.tail<3>();
+    }
     if (o.max_linear_speed > 0.0 && tw.v.norm() > o.max_linear_speed) {
       tw.v *= o.max_linear_speed / tw.v.norm();
       cmd.saturated = true;

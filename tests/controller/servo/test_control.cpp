@@ -45,6 +45,47 @@ TEST_CASE("ComputeCommand: exact pseudo-inverse, diagonal gain, ramp", "[control
   CHECK((c1.twists[0].v - 0.25 * c.twists[0].v).norm() < 1e-12);
 }
 
+TEST_CASE("ComputeCommand: axis gains scale each twist component (the paper's diagonal gain)", "[control]") {
+  std::srand(5);
+  const Eigen::MatrixXd J = Eigen::MatrixXd::Random(30, 12);
+  const Eigen::VectorXd e = Eigen::VectorXd::Random(30);
+  ControlOptions o = Unbounded();
+  o.gain = 0.7;
+  o.ramp_time = 4.0;  // the ramp multiplies K as a whole
+  const ControlCommand plain = ComputeCommand(J, e, 1.0, o);
+  // Negative control: all ones is the scalar gain, bit for bit.
+  ControlOptions ones = o;
+  ones.axis_gains = {1, 1, 1, 1, 1, 1};
+  const ControlCommand same = ComputeCommand(J, e, 1.0, ones);
+  ControlOptions diag = o;
+  diag.axis_gains = {2.0, 0.5, 1.0, 0.0, 3.0, 1.0};
+  const ControlCommand scaled = ComputeCommand(J, e, 1.0, diag);
+  const Eigen::Vector3d av(2.0, 0.5, 1.0), aw(0.0, 3.0, 1.0);
+  for (int l = 0; l < 2; ++l) {
+    CHECK(same.twists[l].v == plain.twists[l].v);
+    CHECK(same.twists[l].w == plain.twists[l].w);
+    CHECK((scaled.twists[l].v - plain.twists[l].v.cwiseProduct(av)).norm() < 1e-15);
+    CHECK((scaled.twists[l].w - plain.twists[l].w.cwiseProduct(aw)).norm() < 1e-15);
+    CHECK(scaled.twists[l].w.x() == 0.0);  // a zero gain switches that component off
+    CHECK((scaled.twists[l].v - plain.twists[l].v).norm() > 1e-6);  // and the gains do change it
+  }
+  // Planar mask (vx, vy, ωz): the scaled command stays in the mask exactly.
+  ControlOptions planar = diag;
+  planar.mask = ActionMask::kPlanar;
+  const ControlCommand p = ComputeCommand(J, e, 1.0, planar);
+  for (const Twist& tw : p.twists) {
+    CHECK(tw.v.z() == 0.0);
+    CHECK(tw.w.x() == 0.0);
+    CHECK(tw.w.y() == 0.0);
+  }
+  // Bad gains name the field.
+  ControlOptions bad = o;
+  bad.axis_gains = {1, 1, -1, 1, 1, 1};
+  CHECK_THROWS_WITH(ComputeCommand(J, e, 1.0, bad), Catch::Contains("axis_gains[2]"));
+  bad.axis_gains = {0, 0, 0, 0, 0, 0};
+  CHECK_THROWS_WITH(ComputeCommand(J, e, 1.0, bad), Catch::Contains("at least one axis gain"));
+}
+
 TEST_CASE("ComputeCommand: masks keep masked DOFs exactly zero; saturation bounds hold", "[control]") {
   std::srand(5);
   const Eigen::MatrixXd J = Eigen::MatrixXd::Random(24, 18);  // 3 grippers

@@ -114,7 +114,9 @@ struct ServoSpec {
   std::string action_mask = "full";     ///< full | translation | planar
   std::string jacobian = "exact";       ///< paper | exact | numeric | laplacian | diminishing-rigidity | sim
   double gain = 0.1;                    ///< k_p [1/s]
-  Vec6d axis_gains = {1, 1, 1, 1, 1, 1};  ///< per-axis scale of k_p [-]
+  /// Per-component scale of k_p, (vx, vy, vz, ωx, ωy, ωz) in the world frame, every gripper:
+  /// the paper's diagonal gain matrix (§V-B; servo::ControlOptions::axis_gains) [-].
+  Vec6d axis_gains = {1, 1, 1, 1, 1, 1};
   double ramp = 2.0;                    ///< gain ramp from 0 [s]
   double max_linear_speed = 0.05;       ///< per gripper [m/s]
   double max_angular_speed = 0.5;       ///< per gripper [rad/s]

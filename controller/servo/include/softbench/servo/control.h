@@ -5,6 +5,7 @@
 /// unmasked DOFs, K = diag(k_v per linear DOF, k_w per angular DOF) × ramp(t), then
 /// per-gripper saturation of |v| and |w|.
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,13 @@ struct ControlOptions {
   double gain = 1.0;               ///< k_p [1/s] (scalar gain, eq. 29). Must be > 0.
   double gain_rotation = -1.0;     ///< k_w [1/s] for angular DOFs; < 0: same as `gain`.
   double ramp_time = 0.0;          ///< gain ramps linearly from 0 to full over this time [s]; 0 = off.
+  /// Per-component scale of the gain, (vx, vy, vz, ωx, ωy, ωz) in the world frame, the same for
+  /// every gripper: K = diag(k_v a_1, k_v a_2, k_v a_3, k_w a_4, k_w a_5, k_w a_6), the paper's
+  /// diagonal gain matrix in place of the scalar k_p (§V-B) [-]. Each in [0, 100], at least one
+  /// > 0. Applied before saturation; with a non-full mask the scaled twist is projected back
+  /// onto the mask's DOFs (exact for the axis-aligned masks). All ones = the scalar gain, bit
+  /// for bit.
+  std::array<double, 6> axis_gains = {1, 1, 1, 1, 1, 1};
   double damping = 1e-3;           ///< Tikhonov λ: σ/(σ² + λ²) [same units as J_sp].
   double rcond = 1e-6;             ///< singular values below rcond·σ_max are dropped [-].
   /// Jacobian counts as singular (status) when σ_min/σ_max < this [-].
