@@ -15,6 +15,7 @@
 #include "softbench/bench/episode.h"
 #include "softbench/bench/process_pool.h"
 #include "softbench/bench/scenario.h"
+#include "softbench/common/object_kinds.h"
 
 namespace sb::bench {
 
@@ -164,6 +165,9 @@ int ListCommand() {
     for (const auto& c : sec.entries) w = std::max(w, c.name.size());
     for (const auto& c : sec.entries) std::cout << fmt::format("  {:<{}} {}\n", c.name, w, c.description);
   }
+  std::cout << "Object kinds (registered; scenario key object.kind):\n";
+  for (const auto& k : ObjectKindRegistry())
+    std::cout << fmt::format("  {:<16} {}\n", k.name, k.description);
   std::cout << "Controllers (registered; scenario key controller.name, options under controller.options):\n";
   for (const auto& c : Controllers()) {
     std::cout << fmt::format("  {:<12} {}{}\n", c.name, c.privileged ? "[privileged] " : "", c.description);

@@ -19,6 +19,7 @@
 #include "softbench/bench/provenance.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
+#include "softbench/common/object_kinds.h"
 #include "softbench/sim/sim_cost.h"
 
 namespace sb::bench {
@@ -216,11 +217,10 @@ json Target(const std::string& what, double value, const std::string& goal, bool
 // they replaced, in this process, at the engine's default dt and at the ci suite's.
 json RunSimSection(const PerfOptions& o) {
   using sim::ObjectKind;
-  const std::vector<ObjectKind> kinds =
-      o.quick ? std::vector<ObjectKind>{ObjectKind::kRope, ObjectKind::kFoamBlock}
-              : std::vector<ObjectKind>{ObjectKind::kRope, ObjectKind::kString, ObjectKind::kCloth,
-                                        ObjectKind::kPaper, ObjectKind::kFoamBlock, ObjectKind::kShoeSole,
-                                        ObjectKind::kFoamCylinder, ObjectKind::kConvolutedFoam};
+  std::vector<ObjectKind> kinds;  // every registered kind (softbench/common/object_kinds.h)
+  if (o.quick) kinds = {ObjectKind::kRope, ObjectKind::kFoamBlock};
+  else
+    for (const auto& name : ObjectKindNames()) kinds.push_back(sim::ParseObjectKind(name));
   const std::vector<double> dts = o.quick ? std::vector<double>{1.0 / 60.0} : std::vector<double>{sim::WorldOptions{}.dt, 1.0 / 60.0};
   auto figures = [](const sim::SimCostFigures& f) {
     return json{{"ms_per_sim_second", Num(f.ms_per_sim_second)}, {"cg_iterations_per_step", Num(f.cg_iterations_per_step)},

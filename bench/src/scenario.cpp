@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "softbench/bench/controllers.h"
+#include "softbench/common/object_kinds.h"
 #include "yaml_archive.h"
 
 namespace sb::bench {
@@ -32,12 +33,6 @@ yamlio::Check<double> AtMost(double hi) {
 yamlio::Check<double> Within(double lim) { return InRange(-lim, lim); }
 }  // namespace
 
-const std::vector<std::string>& ObjectKinds() {
-  static const std::vector<std::string> k = {"rope", "string", "cloth", "paper", "foam_block",
-                                             "shoe_sole", "foam_cylinder", "convoluted_foam"};
-  return k;
-}
-
 template <class Ar>
 void Describe(Ar& ar, StiffnessSpec& s) {
   ar.Field("youngs_modulus", s.youngs_modulus, InRange(0.0, 1e12));
@@ -50,7 +45,7 @@ void Describe(Ar& ar, StiffnessSpec& s) {
 
 template <class Ar>
 void Describe(Ar& ar, ObjectSpec& o) {
-  ar.Field("kind", o.kind, OneOf(ObjectKinds()));
+  ar.Field("kind", o.kind, OneOf(ObjectKindNames()));  // the registry: softbench/common/object_kinds.h
   ar.Field("stiffness", o.stiffness);
   ar.Field("density", o.density, InRange(0.0, 1e5));
   ar.Field("mass", o.mass, InRange(0.0, 1e3));

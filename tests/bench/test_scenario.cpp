@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "softbench/bench/scenario.h"
+#include "softbench/common/object_kinds.h"
 
 using namespace sb::bench;
 namespace fs = std::filesystem;
@@ -170,4 +171,12 @@ TEST_CASE("tracking keys: null = the preset, values typed and range-checked, rou
              Catch::Contains("did you mean 'tracking.recovery.max_frames'"));
   CHECK_THAT(Msg([] { ParseScenario(kMinimal, "m.yaml", {ParseOverride("servo.sim_settle_max_time=0")}); }),
              Catch::Contains("servo.sim_settle_max_time = 0"));
+}
+
+TEST_CASE("object kinds: the parser accepts exactly the registered kinds", "[bench][scenario]") {
+  for (const auto& k : sb::ObjectKindNames())
+    CHECK(ParseScenario(kMinimal, "m.yaml", {ParseOverride("object.kind=" + k)}).object.kind == k);
+  const std::string m = Msg([] { ParseScenario(kMinimal, "m.yaml", {ParseOverride("object.kind=jelly")}); });
+  CHECK_THAT(m, Catch::Contains("object.kind = jelly"));
+  for (const auto& k : sb::ObjectKindNames()) CHECK_THAT(m, Catch::Contains(k));  // the message lists the registry
 }

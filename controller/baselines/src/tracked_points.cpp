@@ -4,6 +4,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "softbench/common/object_kinds.h"
 #include "softbench/servo/partition.h"
 #include "softbench/tracking/tracker.h"
 
@@ -11,7 +12,7 @@ namespace sb::ctrl {
 
 namespace {
 
-bool IsLinearKind(const std::string& kind) { return kind == "rope" || kind == "string"; }
+bool IsLinearKind(const std::string& kind) { return IsLinearObjectKind(kind); }  // softbench/common/object_kinds.h
 
 class ArapPointTracker final : public PointTracker {
  public:

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "softbench/common/check.h"
+#include "softbench/common/object_kinds.h"
 
 namespace sb::tracking {
 namespace {
@@ -417,7 +418,7 @@ TrackerOverrides TrackerOverrides::From(const TrackerOptions& o) {
 TrackerOptions TrackerOptionsFor(const std::string& object_kind, const std::string& weights, int linear_rounds,
                                  const TrackerOverrides& overrides) {
   TrackerOptions to;
-  const bool linear = object_kind == "rope" || object_kind == "string";
+  const bool linear = IsLinearObjectKind(object_kind);  // rope, string (softbench/common/object_kinds.h)
   if (linear) to.correspondence_rounds = linear_rounds;
   if (weights == "linear" || (weights == "auto" && linear)) to.fit = LinearObjectFit();
   else if (weights == "camera") to.fit = LatticeFitOptions::CameraTuned();

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "softbench/common/check.h"
+#include "softbench/common/object_kinds.h"
 
 namespace sb::sim {
 namespace {
@@ -19,32 +20,31 @@ void RequireAtLeast(const std::string& field, int v, int lo) {
 
 }  // namespace
 
+// The names and families come from the registry (softbench/common/object_kinds.h), whose order the
+// enumerators follow; kCustomTet (tests, imports) is the engine's own.
 std::string ToString(ObjectKind kind) {
-  switch (kind) {
-    case ObjectKind::kRope: return "rope";
-    case ObjectKind::kString: return "string";
-    case ObjectKind::kCloth: return "cloth";
-    case ObjectKind::kPaper: return "paper";
-    case ObjectKind::kFoamBlock: return "foam_block";
-    case ObjectKind::kShoeSole: return "shoe_sole";
-    case ObjectKind::kFoamCylinder: return "foam_cylinder";
-    case ObjectKind::kConvolutedFoam: return "convoluted_foam";
-    case ObjectKind::kCustomTet: return "custom";
-  }
-  return "?";
+  if (kind == ObjectKind::kCustomTet) return "custom";
+  const auto& reg = ObjectKindRegistry();
+  const size_t i = static_cast<size_t>(kind);
+  SB_CHECK(i < reg.size());
+  return reg[i].name;
 }
 
 ObjectKind ParseObjectKind(const std::string& name) {
-  for (ObjectKind k : {ObjectKind::kRope, ObjectKind::kString, ObjectKind::kCloth, ObjectKind::kPaper,
-                       ObjectKind::kFoamBlock, ObjectKind::kShoeSole, ObjectKind::kFoamCylinder,
-                       ObjectKind::kConvolutedFoam, ObjectKind::kCustomTet})
-    if (ToString(k) == name) return k;
-  InvalidArgument("object.kind", name,
-                  "must be one of rope, string, cloth, paper, foam_block, shoe_sole, foam_cylinder, "
-                  "convoluted_foam, custom");
+  const auto& reg = ObjectKindRegistry();
+  SB_CHECK(reg.size() == static_cast<size_t>(ObjectKind::kCustomTet));  // one enumerator per registered kind
+  for (size_t i = 0; i < reg.size(); ++i)
+    if (name == reg[i].name) return static_cast<ObjectKind>(i);
+  if (name == "custom") return ObjectKind::kCustomTet;
+  std::string names;
+  for (const auto& n : ObjectKindNames()) names += n + ", ";
+  InvalidArgument("object.kind", name, "must be one of " + names + "custom");
 }
 
-bool IsTetKind(ObjectKind kind) { return kind != ObjectKind::kString && kind != ObjectKind::kCloth; }
+bool IsTetKind(ObjectKind kind) {
+  if (kind == ObjectKind::kCustomTet) return true;
+  return ObjectKindRegistry().at(static_cast<size_t>(kind)).tet;
+}
 
 void Material::Validate(const std::string& p) const {
   RequirePositive(p + ".youngs_modulus", youngs_modulus);

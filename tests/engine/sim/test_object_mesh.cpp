@@ -4,6 +4,7 @@
 #include <map>
 #include <set>
 
+#include "softbench/common/object_kinds.h"
 #include "softbench/sim/object_mesh.h"
 
 using namespace sb;
@@ -11,9 +12,12 @@ using namespace sb::sim;
 
 namespace {
 
-const std::vector<ObjectKind> kAllKinds = {ObjectKind::kRope,      ObjectKind::kString,   ObjectKind::kCloth,
-                                           ObjectKind::kPaper,     ObjectKind::kFoamBlock, ObjectKind::kShoeSole,
-                                           ObjectKind::kFoamCylinder, ObjectKind::kConvolutedFoam};
+// Every registered kind (softbench/common/object_kinds.h).
+const std::vector<ObjectKind> kAllKinds = [] {
+  std::vector<ObjectKind> k;
+  for (const auto& n : ObjectKindNames()) k.push_back(ParseObjectKind(n));
+  return k;
+}();
 
 // Volume enclosed by a closed triangle mesh (divergence theorem); > 0 iff outward.
 double EnclosedVolume(const TriangleMesh& m) {
@@ -171,4 +175,22 @@ TEST_CASE("bad object configs throw naming the field and the value", "[sim][conf
   CHECK_THROWS_WITH(ParseObjectKind("jelly"), Catch::Contains("object.kind = jelly"));
   for (ObjectKind k : kAllKinds) CHECK(ParseObjectKind(ToString(k)) == k);
   CHECK_NOTHROW(FoamBlockSpec().Validate());  // negative control
+}
+
+TEST_CASE("object kinds: the engine's enum follows the registry, names and families agree", "[sim][config]") {
+  const auto& reg = ObjectKindRegistry();
+  REQUIRE(reg.size() == static_cast<size_t>(ObjectKind::kCustomTet));
+  for (size_t i = 0; i < reg.size(); ++i) {
+    const ObjectKind k = static_cast<ObjectKind>(i);
+    CHECK(ToString(k) == reg[i].name);
+    CHECK(ParseObjectKind(reg[i].name) == k);
+    CHECK(IsTetKind(k) == reg[i].tet);
+    CHECK(IsTetKind(k) == (BuildObjectMesh(DefaultSpec(k)).tets.cols() > 0));  // the family is the mesh's
+  }
+  CHECK(ToString(ObjectKind::kCustomTet) == "custom");
+  CHECK(IsLinearObjectKind("rope"));
+  CHECK(IsLinearObjectKind("string"));
+  CHECK_FALSE(IsLinearObjectKind("paper"));  // negative controls
+  CHECK_FALSE(IsLinearObjectKind("jelly"));
+  CHECK(FindObjectKind("jelly") == nullptr);
 }

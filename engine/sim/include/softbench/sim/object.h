@@ -19,6 +19,8 @@
 
 namespace sb::sim {
 
+/// In the order of the registry (softbench/common/object_kinds.h), which holds the names;
+/// kCustomTet last.
 enum class ObjectKind {
   kRope,            ///< tet rope, size = (length, thickness, thickness), nodes = (along, across, across)
   kString,          ///< mass-spring polyline along x, size.x = length, size.y = tube diameter (surface only), nodes.x
@@ -34,8 +36,7 @@ enum class ObjectKind {
   kCustomTet,       ///< user tet mesh in `custom_nodes_O` / `custom_tets` (tests, imports)
 };
 
-/// "rope", "string", "cloth", "paper", "foam_block", "shoe_sole", "foam_cylinder",
-/// "convoluted_foam", "custom".
+/// The registered name (softbench/common/object_kinds.h), or "custom".
 std::string ToString(ObjectKind kind);
 /// Inverse of ToString; throws std::invalid_argument naming the value.
 ObjectKind ParseObjectKind(const std::string& name);
