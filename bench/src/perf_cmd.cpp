@@ -1,4 +1,4 @@
-// `softbench perf` (issue 7, speed and scaling): the per-frame cost of every shipped task
+// `softbench perf` (speed and scaling): the per-frame cost of every shipped task
 // (shortened episodes, in-process) and scaling curves of the controller stages on synthetic
 // inputs, and the simulator per object kind (sim_cost.h). Writes perf.json, perf.md and plots
 // (scripts/plot_perf.py). See perf.h.
@@ -19,6 +19,7 @@
 #include "softbench/bench/provenance.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
+#include "softbench/common/object_kinds.h"
 #include "softbench/sim/sim_cost.h"
 
 namespace sb::bench {
@@ -216,11 +217,10 @@ json Target(const std::string& what, double value, const std::string& goal, bool
 // they replaced, in this process, at the engine's default dt and at the ci suite's.
 json RunSimSection(const PerfOptions& o) {
   using sim::ObjectKind;
-  const std::vector<ObjectKind> kinds =
-      o.quick ? std::vector<ObjectKind>{ObjectKind::kRope, ObjectKind::kFoamBlock}
-              : std::vector<ObjectKind>{ObjectKind::kRope, ObjectKind::kString, ObjectKind::kCloth,
-                                        ObjectKind::kPaper, ObjectKind::kFoamBlock, ObjectKind::kShoeSole,
-                                        ObjectKind::kFoamCylinder, ObjectKind::kConvolutedFoam};
+  std::vector<ObjectKind> kinds;  // every registered kind (softbench/common/object_kinds.h)
+  if (o.quick) kinds = {ObjectKind::kRope, ObjectKind::kFoamBlock};
+  else
+    for (const auto& name : ObjectKindNames()) kinds.push_back(sim::ParseObjectKind(name));
   const std::vector<double> dts = o.quick ? std::vector<double>{1.0 / 60.0} : std::vector<double>{sim::WorldOptions{}.dt, 1.0 / 60.0};
   auto figures = [](const sim::SimCostFigures& f) {
     return json{{"ms_per_sim_second", Num(f.ms_per_sim_second)}, {"cg_iterations_per_step", Num(f.cg_iterations_per_step)},
@@ -353,7 +353,7 @@ int RunPerf(const PerfOptions& o) {
   // (iii) the simulator per object kind.
   r["sim"] = RunSimSection(o);
 
-  // Targets (issue 7), reported only.
+  // Targets, reported only.
   json targets;
   double t21 = NAN;
   for (const auto& t : r["tasks"])
