@@ -29,6 +29,8 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp episode_runner.cpp episode_scene.cpp steps_table.cpp
        controller_factories.cpp figures.cpp)
   list(APPEND SOFTBENCH_BENCH_SOURCES sim_jacobian.cpp)
+  # Recordings (`run --save-clouds`, `track`); pcd_io.cpp is the bench's only PCL translation unit.
+  list(APPEND SOFTBENCH_BENCH_SOURCES pcd_io.cpp recording_writer.cpp track_recording.cpp)
   list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo softbench::arap softbench::baselines)
 else()
   list(APPEND SOFTBENCH_BENCH_SOURCES episode_stub.cpp)
@@ -38,6 +40,9 @@ add_library(softbench_bench ${SOFTBENCH_BENCH_SOURCES})
 add_library(softbench::bench ALIAS softbench_bench)
 target_include_directories(softbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 target_link_libraries(softbench_bench PUBLIC ${SOFTBENCH_BENCH_LIBS})
+if(SOFTBENCH_HAVE_EPISODES)
+  target_link_libraries(softbench_bench PRIVATE softbench::pcl)
+endif()
 softbench_target_defaults(softbench_bench)
 # `softbench perf` (issue 7); its stage kernels are bench/micro's softbench_perf_stages.
 if(SOFTBENCH_HAVE_EPISODES)

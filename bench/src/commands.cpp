@@ -21,10 +21,11 @@ namespace sb::bench {
 namespace {
 namespace fs = std::filesystem;
 
-// The files `softbench run` writes into its folder (log.txt is the suite's, written by the
-// parent before the episode starts, so it does not count as an earlier run).
+// The files `softbench run` writes into its folder, and the recording folder of --save-clouds
+// (log.txt is the suite's, written by the parent before the episode starts, so it does not
+// count as an earlier run).
 const std::vector<std::string> kRunFiles = {"scenario.resolved.yaml", "meta.json", "steps.csv", "summary.json",
-                                            "rmse.png", "desired.png", "initial.png", "final.png"};
+                                            "rmse.png", "desired.png", "initial.png", "final.png", "recording"};
 
 std::string MmText(double v) { return std::isfinite(v) ? fmt::format("{:.1f} mm", v * 1e3) : "- mm"; }
 
@@ -107,13 +108,14 @@ int RunCommand(const RunCommandOptions& o) {
     throw std::invalid_argument(fmt::format("--out {}: holds an earlier run ({}); pass --force to replace it, or "
                                             "choose another folder", out, list));
   }
-  for (const auto& f : old) fs::remove(fs::path(out) / f, ec);
+  for (const auto& f : old) fs::remove_all(fs::path(out) / f, ec);
 
   EpisodeOptions eo;
   eo.plots = o.plots;
   eo.verbose = o.verbose;
   eo.figures = o.figures;
   eo.max_wall_seconds = o.timeout;
+  if (o.save_clouds) eo.recording_dir = (fs::path(out) / "recording").string();
   Progress progress(o.progress_tty.value_or(::isatty(2) == 1));
   if (o.progress) eo.on_frame = [&progress](const FrameProgress& f) { progress.Frame(f); };
   StopSignals signals(/*second_kills=*/true);

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "episode_metrics.h"
+#include "recording_format.h"
 #include "sim_jacobian.h"
 #include "softbench/arap/arap_controller.h"
 #include "softbench/arap/arap_region.h"
@@ -19,18 +21,6 @@ namespace {
 
 double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-double Rms(const Points& a, const Points& b, const std::vector<int>* cols = nullptr) {
-  double s = 0;
-  int n = 0;
-  if (cols) {
-    for (int j : *cols) s += (a.col(j) - b.col(j)).squaredNorm(), ++n;
-  } else {
-    s = (a - b).colwise().squaredNorm().sum();
-    n = static_cast<int>(a.cols());
-  }
-  return n ? std::sqrt(s / n) : NAN;
 }
 
 // A path segment as one constant world twist per gripper.
@@ -146,6 +136,10 @@ void EpisodeRunner::Setup() {
   region_points_ = arap::PointsOfNodes(ref, servoed, r.kind == "full");
   info_.region = region_points_;
 
+  if (!eo_.recording_dir.empty()) {
+    recording_.emplace(eo_.recording_dir);
+    recording_->Begin(s_, info_);
+  }
   if (ctrl_) {
     if (auto* a = dynamic_cast<arap::ArapController*>(ctrl_.get()); a && s_.servo.jacobian == "sim") {
       // The simulator's own Jacobian: finite differences on clones of the ground truth with
@@ -185,6 +179,7 @@ void EpisodeRunner::Grasp(bool regrasp) {
     g.held.push_back(std::move(held));
   }
   lost_frames_ = 0;
+  if (recording_) recording_->Grasp(frame_, g);
   if (ctrl_) Call([&] { ctrl_->OnGrasp(g); });
 }
 
@@ -218,6 +213,8 @@ void EpisodeRunner::Frame(const std::vector<Twist>& twists, StepRow* row) {
   const auto& depth = scene_->Camera().depth();
   last_obs_.depth = {depth.width, depth.height, depth.z.empty() ? nullptr : depth.z.data()};
   last_obs_.X_WG = f.X_WG;
+  truth_ = scene_->Truth();
+  if (recording_) recording_->Frame(frame_ - 1, last_obs_, &truth_);
   if (ctrl_) {
     const auto t0 = Clock::now();
     ctrl::Report rep = Call([&] { return ctrl_->Observe(last_obs_); });
@@ -237,7 +234,6 @@ void EpisodeRunner::Frame(const std::vector<Twist>& twists, StepRow* row) {
     if (lost_frames_ > 15) throw EpisodeError("tracking_lost", "tracking lost for 15 frames: " + lost_reason_);
   }
 
-  truth_ = scene_->Truth();
   if (ctrl_)
     if (const Points* est = Call([&] { return ctrl_->ObjectEstimate(); }); est && est->cols() == truth_.cols()) {
       row->tracking_rmse = Rms(*est, truth_);
@@ -283,6 +279,7 @@ void EpisodeRunner::DesiredPhase() {
   Grasp(false);
   Hold(0.5, "grasp");
   RunPath(s_.desired_path, "desired");
+  if (recording_) recording_->Event(frame_, recording::kDesiredShape);
   if (ctrl_) Call([&] { ctrl_->OnDesiredShape(); });
   truth_star_ = scene_->Truth();
   have_star_ = true;
@@ -301,6 +298,7 @@ void EpisodeRunner::InitialPhase() {
 }
 
 void EpisodeRunner::ServoStart() {
+  if (recording_) recording_->Event(frame_, recording::kServoStart);
   if (ctrl_) Call([&] { ctrl_->OnServoStart(); });
   in_servo_ = true;
   phase_time_ = 0;
@@ -490,21 +488,14 @@ nlohmann::json EpisodeRunner::Finish() {
     summary_["shape_rmse_m"] = {{"initial", Num(initial_shape_)}, {"final", Num(last_shape_)}};
     summary_["servo_seconds"] = time_ - t_servo0_;
   }
-  auto mean = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? NAN : s / v.size();
-  };
-  double tmax = NAN;
-  for (double x : tracking_rmse_) tmax = std::isfinite(tmax) ? std::max(tmax, x) : x;
-  summary_["tracking_rmse_m"] = {{"mean", Num(mean(tracking_rmse_))}, {"max", Num(tmax)}};
-  const double tm = mean(observe_ms_), sm = mean(act_ms_);
+  summary_["tracking_rmse_m"] = {{"mean", Num(Mean(tracking_rmse_))}, {"max", Num(Max(tracking_rmse_))}};
+  const double tm = Mean(observe_ms_), sm = Mean(act_ms_);
   summary_["fps"] = {{"tracking", Num(1000.0 / tm)}, {"servoing", Num(1000.0 / sm)}, {"total", Num(1000.0 / (tm + sm))}};
   nlohmann::json diag = nlohmann::json::object();
   for (const auto& [n, v] : diag_values_) {
     double lo = NAN;
     for (double x : v) lo = std::isfinite(lo) ? std::min(lo, x) : x;
-    diag[n] = {{"mean", Num(mean(v))}, {"min", Num(lo)}};
+    diag[n] = {{"mean", Num(Mean(v))}, {"min", Num(lo)}};
   }
   if (diag.contains("jacobian_sigma_min")) summary_["jacobian_sigma_min"] = diag["jacobian_sigma_min"];
   summary_["object_points"] = scene_ ? scene_->RestSamples().cols() : 0;

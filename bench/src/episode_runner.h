@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "episode_scene.h"
+#include "recording_writer.h"
 #include "softbench/bench/episode.h"
 #include "softbench/bench/figures.h"
 #include "softbench/controller/controller.h"
@@ -77,6 +78,7 @@ class EpisodeRunner {
   EpisodeOptions eo_;
   std::unique_ptr<ctrl::Controller> ctrl_;
   std::string ctrl_name_;
+  std::optional<RecordingWriter> recording_;  // EpisodeOptions::recording_dir
   std::optional<Scene> scene_;
   ctrl::EpisodeInfo info_;
   StepsTable steps_;

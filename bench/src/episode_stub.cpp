@@ -27,6 +27,7 @@ nlohmann::json RunEpisode(const Scenario& s, const std::string& dir, const Episo
 
 // The parsers-only build registers the controllers' names and options but cannot build them.
 #include "controller_factories.h"
+#include "softbench/bench/commands.h"
 namespace sb::bench {
 std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario&) {
   throw std::invalid_argument("episode runner not built");
@@ -39,6 +40,9 @@ std::unique_ptr<ctrl::Controller> MakePoseReplayController(const Scenario&) {
 }
 std::unique_ptr<ctrl::Controller> MakeAdaptiveController(const Scenario&) {
   throw std::invalid_argument("episode runner not built");
+}
+int TrackCommand(const TrackCommandOptions&) {
+  throw std::invalid_argument("track: episode runner not built (needs softbench::tracking and the PCD reader)");
 }
 std::vector<ctrl::OptionInfo> NoOptionList() { return {}; }
 std::vector<ctrl::OptionInfo> PythonOptionList() { return {}; }

@@ -120,6 +120,8 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("-v,--verbose", run.verbose, "One line per servo frame on stderr");
   bool run_no_figures = false;
   run_cmd->add_flag("--no-figures", run_no_figures, "Do not write desired/initial/final.png");
+  run_cmd->add_flag("--save-clouds", run.save_clouds,
+                    "Also write OUT/recording/: every frame's cloud (PCD), poses and events, for `softbench track`");
   run_cmd->add_option("--timeout", run.timeout, "Wall-time cap of the episode [s] (status timeout); 0 = none")
       ->check(SecondsAtLeastZero("--timeout", " (0 = no cap)"));
 
@@ -213,6 +215,13 @@ int main(int argc, char** argv) {
   bool jac_no_plots = false;
   jac_cmd->add_flag("--no-plots", jac_no_plots, "Do not call scripts/plot_jacobians.py");
 
+  sb::bench::TrackCommandOptions track;
+  auto* track_cmd = app.add_subcommand(
+      "track", "Replay a recording (run --save-clouds, or a real robot's) through the tracker (docs/recordings.md)");
+  track_cmd->add_option("recording", track.recording, "Recording folder")->required();
+  track_cmd->add_option("--out", track.out_dir, "Output folder (default <recording>-track)")->check(NonEmpty("--out"));
+  track_cmd->add_flag("--force", track.force, "Replace an earlier track output in --out");
+
   // A first argument that is neither an option nor a subcommand: say so (CLI11 would report
   // "A subcommand is required").
   const auto known = [&app](const std::string& name) {
@@ -247,6 +256,7 @@ int main(int argc, char** argv) {
       run.figures = !run_no_figures;
       return sb::bench::RunCommand(run);
     }
+    if (*track_cmd) return sb::bench::TrackCommand(track);
     if (*suite_cmd) {
       const sb::bench::SuiteSpec spec = sb::bench::LoadSuite(sb::bench::ResolveSuitePath(suite_name));
       if (suite.out_dir.empty()) suite.out_dir = "results/" + spec.name;

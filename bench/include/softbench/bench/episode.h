@@ -87,6 +87,9 @@ struct EpisodeOptions {
   std::function<bool()> interrupted;
   /// Called after every frame (progress display). Empty = none.
   std::function<void(const FrameProgress&)> on_frame;
+  /// Non-empty: write a recording of what the controller receives into this folder (every
+  /// frame's cloud as PCD, poses, events, the true point positions; docs/recordings.md).
+  std::string recording_dir;
 };
 
 /// Never throws for numerical outcomes (they become the status); throws std::invalid_argument
