@@ -19,9 +19,9 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(softbench::osmesa INTERFACE IMPORTED)
 target_link_libraries(softbench::osmesa INTERFACE PkgConfig::OSMESA)
 
-# PCL 1.13: only the components we use (features would drag in MPI/HDF5 paths).
+# PCL 1.13: only the components we use, common and io (PCD and PNG files).
 # Keep PCL includes in very few .cpp files (~11 s and ~1 GB per heavy TU).
-find_package(PCL 1.13 REQUIRED COMPONENTS common io filters)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 add_library(softbench::pcl INTERFACE IMPORTED)
 target_include_directories(softbench::pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
 target_link_libraries(softbench::pcl INTERFACE ${PCL_LIBRARIES})

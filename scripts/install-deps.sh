@@ -10,7 +10,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libbullet-dev                        # Bullet 3.24, incl. the float64 (double precision) build
   libeigen3-dev
-  libpcl-dev
+  libpcl-dev                           # PCD files (recordings: bench/src/pcd_io.cpp); bookworm has no smaller PCL -dev
   libsuitesparse-dev
   libosmesa6-dev
   catch2
