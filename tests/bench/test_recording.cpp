@@ -140,13 +140,17 @@ TEST_CASE("PCD files round-trip doubles exactly and read float32 clouds", "[reco
   fs::remove_all(d);
 }
 
-TEST_CASE("a recorded episode replays to the live tracked lattice, bit for bit", "[recording]") {
-  // T2.1 at the ci suite's settings, cut to 2 s of servoing (286 frames).
+namespace {
+
+// Runs `scenario` with `sets` live (the arap controller, lattices captured) into d/run with a
+// recording, replays the recording into d/track, and checks the replay against the live run:
+// every node of every frame equal, and the ground-truth columns equal cell for cell. Returns
+// the live lattices.
+std::shared_ptr<std::vector<Points>> RecordAndReplay(const std::string& scenario, const std::vector<std::string>& sets,
+                                                     const fs::path& d) {
   std::vector<Override> ov;
-  for (const char* s : {"stop.duration=2", "object.surface_samples=600", "sim.dt=0.016666666666666666"})
-    ov.push_back(ParseOverride(s));
-  const Scenario s = LoadScenario(std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/T2.1.yaml", ov);
-  const fs::path d = Scratch("replay");
+  for (const auto& x : sets) ov.push_back(ParseOverride(x));
+  const Scenario s = LoadScenario(std::string(SOFTBENCH_ASSETS_DIR) + "/scenarios/" + scenario + ".yaml", ov);
   auto cap = std::make_unique<Capture>(MakeArapController(s));
   const auto live = cap->lattices;
   EpisodeOptions eo;
@@ -154,7 +158,6 @@ TEST_CASE("a recorded episode replays to the live tracked lattice, bit for bit",
   eo.recording_dir = (d / "run" / "recording").string();
   const nlohmann::json summary = RunEpisode(s, (d / "run").string(), eo, std::move(cap));
   REQUIRE(summary["status"] != "error");
-  REQUIRE(live->size() > 200);
 
   TrackCommandOptions to;
   to.recording = eo.recording_dir;
@@ -169,28 +172,39 @@ TEST_CASE("a recorded episode replays to the live tracked lattice, bit for bit",
   }
   CHECK(equal == live->size());
 
-  // The ground-truth metric equals the live one cell for cell (both written shortest round-trip).
+  // The ground-truth metrics equal the live ones cell for cell (both written shortest round-trip).
   const auto steps = ReadCsv(d / "run" / "steps.csv"), track = ReadCsv(d / "track" / "track.csv");
   REQUIRE(steps.size() == track.size());
-  const size_t cs = Column(steps, "tracking_rmse_m"), ct = Column(track, "tracking_rmse_m");
-  const size_t ss = Column(steps, "shape_rmse_m"), st = Column(track, "shape_rmse_m");
-  const size_t es = Column(steps, "estimate_rmse_m"), et = Column(track, "estimate_rmse_m");
-  for (size_t r = 1; r < steps.size(); ++r) {
-    INFO("frame " << r - 1);
-    REQUIRE(!track[r][ct].empty());
-    CHECK(steps[r][cs] == track[r][ct]);
-    CHECK(steps[r][ss] == track[r][st]);
-    CHECK(steps[r][es] == track[r][et]);
+  for (const char* col : {"tracking_rmse_m", "shape_rmse_m", "estimate_rmse_m"}) {
+    const size_t cs = Column(steps, col), ct = Column(track, col);
+    size_t same = 0, filled = 0;
+    for (size_t r = 1; r < steps.size(); ++r) same += steps[r][cs] == track[r][ct], filled += !track[r][ct].empty();
+    INFO(col);
+    CHECK(same == steps.size() - 1);
+    CHECK(filled > 0);
   }
+  return live;
+}
+
+}  // namespace
+
+TEST_CASE("a recorded episode replays to the live tracked lattice, bit for bit", "[recording]") {
+  // T2.1 at the ci suite's settings, cut to 2 s of servoing (285 frames).
+  const fs::path d = Scratch("replay");
+  const auto live =
+      RecordAndReplay("T2.1", {"stop.duration=2", "object.surface_samples=600", "sim.dt=0.016666666666666666"}, d);
+  REQUIRE(live->size() > 200);
+  CHECK(MaxDiff(live->front(), live->back()) > 0.01);  // the sheet moved: the equality is not of a still lattice
 
   // Negative control: frame k's cloud moved by 2 mm along x. Frames before k still equal, frame
   // k's lattice moves (so the comparison above can fail).
   const long long k = 150;
-  fs::copy(eo.recording_dir, d / "perturbed", fs::copy_options::recursive);
+  fs::copy(d / "run" / "recording", d / "perturbed", fs::copy_options::recursive);
   const std::string cloud = (d / "perturbed" / "clouds" / "000150.pcd").string();
   PointCloud c = ReadPcd(cloud);
   c.p_W.row(0).array() += 0.002;
   WritePcd(cloud, c);
+  TrackCommandOptions to;
   to.recording = (d / "perturbed").string();
   to.out_dir = (d / "track-perturbed").string();
   REQUIRE(TrackCommand(to) == 0);
@@ -203,5 +217,19 @@ TEST_CASE("a recorded episode replays to the live tracked lattice, bit for bit",
   CHECK_THROWS_WITH(TrackCommand(to), Catch::Contains("--force"));
   to.force = true;
   CHECK(TrackCommand(to) == 0);
+  fs::remove_all(d);
+}
+
+TEST_CASE("a recording with a regrasp replays exactly", "[recording]") {
+  // T2.4 grasps a fresh sheet at other points for the initial phase: two grasp events.
+  const fs::path d = Scratch("regrasp");
+  RecordAndReplay("T2.4",
+                  {"stop.duration=1", "object.surface_samples=300", "sim.dt=0.016666666666666666",
+                   "desired_path.segments.0.duration=1", "initial_path.segments.0.duration=1"},
+                  d);
+  const auto events = ReadCsv(d / "run" / "recording" / "events.csv");
+  std::vector<std::string> names;
+  for (size_t r = 1; r < events.size(); ++r) names.push_back(events[r][1]);
+  CHECK(names == std::vector<std::string>{"grasp", "desired_shape", "regrasp", "servo_start"});
   fs::remove_all(d);
 }
