@@ -30,6 +30,10 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
 set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "" FORCE)
 
 option(SOFTBENCH_BUILD_TESTS "Build the Catch2 test suite" ON)
+# PCL (libpcl-dev, ~550 Debian packages with VTK, Qt and Boost) reads and writes PCD files:
+# recordings (`run --save-clouds`, `track`, docs/recordings.md) and render's PCD / 16-bit PNG
+# export. OFF builds everything else; those commands then refuse with a message.
+option(SOFTBENCH_WITH_PCL "PCD files through PCL: recordings and the camera's file export" ON)
 # Fuzzing (issue 8, fuzz/): a clang-only configuration of just the input parsers.
 option(SOFTBENCH_FUZZ "Build only the libFuzzer targets in fuzz/ (needs clang; see scripts/fuzz.sh)" OFF)
 if(SOFTBENCH_FUZZ)

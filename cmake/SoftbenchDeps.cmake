@@ -19,12 +19,20 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(softbench::osmesa INTERFACE IMPORTED)
 target_link_libraries(softbench::osmesa INTERFACE PkgConfig::OSMESA)
 
-# PCL 1.13: only the components we use, common and io (PCD and PNG files).
-# Keep PCL includes in very few .cpp files (~11 s and ~1 GB per heavy TU).
-find_package(PCL 1.13 REQUIRED COMPONENTS common io)
-add_library(softbench::pcl INTERFACE IMPORTED)
-target_include_directories(softbench::pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
-target_link_libraries(softbench::pcl INTERFACE ${PCL_LIBRARIES})
+# PCL 1.13: only the components we use, common and io (PCD and PNG files); optional
+# (SOFTBENCH_WITH_PCL). Keep PCL includes in very few .cpp files (~11 s and ~1 GB per heavy TU).
+if(SOFTBENCH_WITH_PCL)
+  find_package(PCL 1.13 QUIET COMPONENTS common io)
+  if(NOT PCL_FOUND)
+    message(FATAL_ERROR "PCL 1.13 (common, io) not found: install libpcl-dev (scripts/install-deps.sh), or "
+                        "configure with -DSOFTBENCH_WITH_PCL=OFF to build without recordings and PCD export")
+  endif()
+  add_library(softbench::pcl INTERFACE IMPORTED)
+  target_include_directories(softbench::pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(softbench::pcl INTERFACE ${PCL_LIBRARIES})
+else()
+  message(STATUS "softbench: SOFTBENCH_WITH_PCL=OFF: no recordings (run --save-clouds, track), no PCD/PNG depth export")
+endif()
 
 # nanoflann (header only): the k-d tree for hot nearest-neighbour loops.
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)

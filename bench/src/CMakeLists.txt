@@ -22,6 +22,13 @@ if(TARGET softbench::sim)
 else()
   list(APPEND SOFTBENCH_BENCH_SOURCES demo_sag_stub.cpp)
 endif()
+# PCD files: pcd_io.cpp is the bench's only PCL translation unit, pcd_io_off.cpp its stand-in
+# without PCL (recording commands then refuse with a message).
+if(SOFTBENCH_WITH_PCL)
+  list(APPEND SOFTBENCH_BENCH_SOURCES pcd_io.cpp)
+else()
+  list(APPEND SOFTBENCH_BENCH_SOURCES pcd_io_off.cpp)
+endif()
 set(SOFTBENCH_HAVE_EPISODES OFF)
 if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/episode.cpp)
@@ -29,8 +36,8 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp episode_runner.cpp episode_scene.cpp steps_table.cpp
        controller_factories.cpp figures.cpp)
   list(APPEND SOFTBENCH_BENCH_SOURCES sim_jacobian.cpp)
-  # Recordings (`run --save-clouds`, `track`); pcd_io.cpp is the bench's only PCL translation unit.
-  list(APPEND SOFTBENCH_BENCH_SOURCES pcd_io.cpp recording_writer.cpp track_recording.cpp)
+  # Recordings (`run --save-clouds`, `track`, docs/recordings.md).
+  list(APPEND SOFTBENCH_BENCH_SOURCES recording_writer.cpp track_recording.cpp)
   list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo softbench::arap softbench::baselines)
 else()
   list(APPEND SOFTBENCH_BENCH_SOURCES episode_stub.cpp)
@@ -40,7 +47,7 @@ add_library(softbench_bench ${SOFTBENCH_BENCH_SOURCES})
 add_library(softbench::bench ALIAS softbench_bench)
 target_include_directories(softbench_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 target_link_libraries(softbench_bench PUBLIC ${SOFTBENCH_BENCH_LIBS})
-if(SOFTBENCH_HAVE_EPISODES)
+if(SOFTBENCH_WITH_PCL)
   target_link_libraries(softbench_bench PRIVATE softbench::pcl)
 endif()
 softbench_target_defaults(softbench_bench)

@@ -13,6 +13,7 @@
 
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/episode.h"
+#include "softbench/bench/pcd.h"
 #include "softbench/bench/process_pool.h"
 #include "softbench/bench/scenario.h"
 
@@ -95,6 +96,9 @@ int RunCommand(const RunCommandOptions& o) {
   std::vector<SourcedOverride> ov;
   for (const auto& s : o.set) ov.push_back({s, "--set"});
   if (o.seed >= 0) ov.push_back({"seed=" + std::to_string(o.seed), "--seed"});
+  if (o.save_clouds && !PcdAvailable())
+    throw std::invalid_argument("--save-clouds: this softbench was built without PCL (SOFTBENCH_WITH_PCL=OFF); "
+                                "install libpcl-dev and reconfigure with -DSOFTBENCH_WITH_PCL=ON");
   const Scenario s = LoadScenarioWithSources(path, ov);
   const std::string out = o.out_dir.empty() ? "results/" + s.name : o.out_dir;
   // Never leave an earlier run's files (figures, steps) beside this run's summary.

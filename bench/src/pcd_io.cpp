@@ -14,6 +14,8 @@
 
 namespace sb::bench {
 
+bool PcdAvailable() { return true; }
+
 void WritePcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
   if (cloud.Size() == 0) throw std::runtime_error(fmt::format("{}: cannot write a PCD file of 0 points", path));
   pcl::PCLPointCloud2 pc;

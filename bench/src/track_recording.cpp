@@ -205,6 +205,9 @@ class Stream {
 
 int TrackCommand(const TrackCommandOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
+  if (!PcdAvailable())
+    throw std::invalid_argument("track: this softbench was built without PCL (SOFTBENCH_WITH_PCL=OFF) and reads no "
+                                "PCD files; install libpcl-dev and reconfigure with -DSOFTBENCH_WITH_PCL=ON");
   const fs::path rec(o.recording);
   if (!fs::is_directory(rec)) Bad(o.recording, "not a recording folder (docs/recordings.md)");
   std::string out = o.out_dir;

@@ -41,9 +41,11 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   target_compile_definitions(test_baseline_controllers PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
   target_include_directories(test_sim_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
   # Recordings: PCD round trips; run --save-clouds then `track` gives the live lattice exactly.
-  softbench_add_test(test_recording SOURCES test_recording.cpp LIBS softbench::bench)
-  target_compile_definitions(test_recording PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-  target_include_directories(test_recording PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
+  if(SOFTBENCH_WITH_PCL)
+    softbench_add_test(test_recording SOURCES test_recording.cpp LIBS softbench::bench)
+    target_compile_definitions(test_recording PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+    target_include_directories(test_recording PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
+  endif()
   # `softbench jacobians` end to end: jacobians.json keys, no NaN, exact ≈ numeric, paper farther.
   add_test(NAME bench_jacobians_smoke
            COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/jacobians

@@ -14,6 +14,8 @@
 
 namespace sb::render {
 
+bool PclExportAvailable() { return true; }
+
 void SaveCloudPcd(const std::string& path, const PointCloud& cloud) {
   pcl::PointCloud<pcl::PointXYZ> pc;
   pc.resize(static_cast<std::size_t>(cloud.Size()));

@@ -175,9 +175,11 @@ void WriteExamples(const std::string& dir) {
   DepthCamera cam;
   const CaptureResult r = cam.Capture(DefaultCameraPose(), scene, 0);
   std::printf("example capture: %s\n", r.BriefReport().c_str());
-  SaveDepthPng16(dir + "/depth_mm.png", cam.depth());
-  SaveCloudPcd(dir + "/cloud.pcd", cam.cloud());
-  SaveCloudPcd(dir + "/cloud_organised.pcd", cam.organised_cloud());
+  if (PclExportAvailable()) {
+    SaveDepthPng16(dir + "/depth_mm.png", cam.depth());
+    SaveCloudPcd(dir + "/cloud.pcd", cam.cloud());
+    SaveCloudPcd(dir + "/cloud_organised.pcd", cam.organised_cloud());
+  }
   // Figure: current cloth green, a desired shape red and translucent, a 4×3 "lattice" in blue.
   FigureGraph lattice;
   lattice.nodes_W.resize(3, 12);

@@ -106,6 +106,11 @@ TEST_CASE("export: binary PCD (organised and not) and 16-bit millimetre PNG", "[
   REQUIRE(cam.Capture(X_WC, {&inst, 1}, 0).status == RenderStatus::kOk);
 
   const fs::path pcd = TempDir() / "cloud_org.pcd", pcd2 = TempDir() / "cloud.pcd";
+  if (!PclExportAvailable()) {  // built without PCL: the exports refuse, saying why
+    CHECK_THROWS_WITH(SaveCloudPcd(pcd.string(), cam.cloud()), Catch::Contains("without PCL"));
+    CHECK_THROWS_WITH(SaveDepthPng16(pcd.string(), cam.depth()), Catch::Contains("without PCL"));
+    return;
+  }
   SaveCloudPcd(pcd.string(), cam.organised_cloud());
   SaveCloudPcd(pcd2.string(), cam.cloud());
   const std::string h1 = ReadAll(pcd), h2 = ReadAll(pcd2);

@@ -7,6 +7,10 @@
 
 namespace sb::bench {
 
+/// False when built without PCL (CMake SOFTBENCH_WITH_PCL=OFF): then both functions below
+/// throw std::runtime_error saying so.
+bool PcdAvailable();
+
 enum class PcdEncoding {
   kBinary,            ///< raw little-endian records (fastest to write and read)
   kBinaryCompressed,  ///< LZF-compressed columns (PCL's binary_compressed)

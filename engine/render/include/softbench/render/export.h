@@ -8,6 +8,10 @@
 
 namespace sb::render {
 
+/// False when built without PCL (CMake SOFTBENCH_WITH_PCL=OFF): SaveCloudPcd and
+/// SaveDepthPng16 then throw std::runtime_error saying so.
+bool PclExportAvailable();
+
 /// Binary PCD (pcl::io, pcl::PointXYZ as float32), openable by pcl_viewer and CloudCompare.
 /// Organised clouds keep width × height and their NaN points (is_dense = false).
 void SaveCloudPcd(const std::string& path, const PointCloud& cloud);
