@@ -13,6 +13,7 @@
 
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/episode.h"
+#include "softbench/bench/pcd.h"
 #include "softbench/bench/process_pool.h"
 #include "softbench/bench/scenario.h"
 #include "softbench/common/object_kinds.h"
@@ -22,10 +23,11 @@ namespace sb::bench {
 namespace {
 namespace fs = std::filesystem;
 
-// The files `softbench run` writes into its folder (log.txt is the suite's, written by the
-// parent before the episode starts, so it does not count as an earlier run).
+// The files `softbench run` writes into its folder, and the recording folder of --save-clouds
+// (log.txt is the suite's, written by the parent before the episode starts, so it does not
+// count as an earlier run).
 const std::vector<std::string> kRunFiles = {"scenario.resolved.yaml", "meta.json", "steps.csv", "summary.json",
-                                            "rmse.png", "desired.png", "initial.png", "final.png"};
+                                            "rmse.png", "desired.png", "initial.png", "final.png", "recording"};
 
 std::string MmText(double v) { return std::isfinite(v) ? fmt::format("{:.1f} mm", v * 1e3) : "- mm"; }
 
@@ -95,6 +97,9 @@ int RunCommand(const RunCommandOptions& o) {
   std::vector<SourcedOverride> ov;
   for (const auto& s : o.set) ov.push_back({s, "--set"});
   if (o.seed >= 0) ov.push_back({"seed=" + std::to_string(o.seed), "--seed"});
+  if (o.save_clouds && !PcdAvailable())
+    throw std::invalid_argument("--save-clouds: this softbench was built without PCL (SOFTBENCH_WITH_PCL=OFF); "
+                                "install libpcl-dev and reconfigure with -DSOFTBENCH_WITH_PCL=ON");
   const Scenario s = LoadScenarioWithSources(path, ov);
   const std::string out = o.out_dir.empty() ? "results/" + s.name : o.out_dir;
   // Never leave an earlier run's files (figures, steps) beside this run's summary.
@@ -108,13 +113,14 @@ int RunCommand(const RunCommandOptions& o) {
     throw std::invalid_argument(fmt::format("--out {}: holds an earlier run ({}); pass --force to replace it, or "
                                             "choose another folder", out, list));
   }
-  for (const auto& f : old) fs::remove(fs::path(out) / f, ec);
+  for (const auto& f : old) fs::remove_all(fs::path(out) / f, ec);
 
   EpisodeOptions eo;
   eo.plots = o.plots;
   eo.verbose = o.verbose;
   eo.figures = o.figures;
   eo.max_wall_seconds = o.timeout;
+  if (o.save_clouds) eo.recording_dir = (fs::path(out) / "recording").string();
   Progress progress(o.progress_tty.value_or(::isatty(2) == 1));
   if (o.progress) eo.on_frame = [&progress](const FrameProgress& f) { progress.Frame(f); };
   StopSignals signals(/*second_kills=*/true);
