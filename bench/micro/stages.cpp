@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "softbench/bench/perf.h"
+#include "softbench/common/check.h"
 #include "softbench/common/camera.h"
 #include "softbench/lattice/arap.h"
 #include "softbench/servo/jacobian.h"
@@ -296,10 +297,15 @@ void TimeServo(const Scene& sc, const StageOptions& o, std::vector<StageTiming>*
   in.s = &sc.s_eq;
   in.R = &sc.R_eq;
   in.X_WG = sc.X_eq;
+  JacobianOptions jo;
+  jo.exact.factorization = ExactFactorizationFromString(o.factorization, "perf.factorization");
+  if (o.kernels == "portable") jo.exact.kernels = DenseKernelSet::kPortable;
+  else if (o.kernels == "avx2") jo.exact.kernels = DenseKernelSet::kAvx2;
+  else if (o.kernels != "best") InvalidArgument("perf.kernels", o.kernels, "must be one of best, portable, avx2");
   for (const std::string& name : o.jacobians) {
     std::unique_ptr<JacobianProvider> J;
     if (name == "exact_sp") {
-      ExactJacobianOptions eo;
+      ExactJacobianOptions eo = jo.exact;
       eo.compute_jsg = false;
       J = MakeExactJacobian(sc.model, p, eo);
     } else if (name == "numeric_sp") {
@@ -307,15 +313,17 @@ void TimeServo(const Scene& sc, const StageOptions& o, std::vector<StageTiming>*
       no.per_node = false;
       J = MakeNumericJacobian(sc.model, p, no);
     } else {
-      J = MakeJacobian(name, sc.model, p);
+      J = MakeJacobian(name, sc.model, p, jo);
     }
     const bool numeric = name.rfind("numeric", 0) == 0;
     JacobianResult r;
     const Timing t = Measure(numeric ? o.reps_numeric : o.reps, [&] { r = J->Compute(in); }, {}, numeric ? 0 : 1);
     out->push_back({"jacobian_" + name, t, r.status == JacobianStatus::kOk ? "" : ToString(r.status)});
+    ExactSolveStats es;
+    if (GetExactSolveStats(*J, &es)) out->back().note += (out->back().note.empty() ? "" : ", ") + std::string(es.factorization);
   }
   if (!o.servo) return;
-  ExactJacobianOptions eo;
+  ExactJacobianOptions eo = jo.exact;
   eo.compute_jsg = false;
   const JacobianResult J = MakeExactJacobian(sc.model, p, eo)->Compute(in);
   const Points target = sc.model.RestNodes();
@@ -324,7 +332,9 @@ void TimeServo(const Scene& sc, const StageOptions& o, std::vector<StageTiming>*
   ControlCommand cmd;
   out->push_back({"control", Measure(o.reps, [&] { cmd = ComputeCommand(J.J_sp, e, 1.0, ControlOptions{}); }),
                   cmd.singular ? "singular" : ""});
-  ShapeServo servo(sc.model, p, ServoOptions{});
+  ServoOptions so;
+  so.jacobian_options = jo;
+  ShapeServo servo(sc.model, p, so);
   ServoInput si;
   si.s = &sc.s_eq;
   si.R = &sc.R_eq;

@@ -6,6 +6,7 @@ add_library(softbench_servo
   src/arap_hessian.cpp
   src/supernodal_cholesky.cpp
   src/dense_kernels.cpp
+  src/hrr_factorization.cpp
   src/jacobian.cpp
   src/jacobian_exact.cpp
   src/jacobian_numeric.cpp
@@ -17,5 +18,5 @@ add_library(softbench_servo
 )
 add_library(softbench::servo ALIAS softbench_servo)
 target_include_directories(softbench_servo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(softbench_servo PUBLIC softbench::lattice)
+target_link_libraries(softbench_servo PUBLIC softbench::lattice PRIVATE softbench::suitesparse)
 softbench_target_defaults(softbench_servo)

@@ -37,21 +37,11 @@ ExactSolver ExactSolverFromString(const std::string& s, const std::string& field
   InvalidArgument(field, s, "must be one of direct, refine");
 }
 
-const char* ToString(ExactFactorization f) {
-  return f == ExactFactorization::kSupernodal ? "supernodal" : "simplicial";
-}
-
-ExactFactorization ExactFactorizationFromString(const std::string& s, const std::string& field) {
-  if (s == "supernodal") return ExactFactorization::kSupernodal;
-  if (s == "simplicial") return ExactFactorization::kSimplicial;
-  InvalidArgument(field, s, "must be supernodal or simplicial");
-}
-
 void ExactJacobianOptions::Validate(const std::string& prefix) const {
   if (solver != ExactSolver::kDirect && solver != ExactSolver::kRefine)
     InvalidArgument(prefix + ".solver", static_cast<int>(solver), "must be direct or refine");
-  if (factorization != ExactFactorization::kSupernodal && factorization != ExactFactorization::kSimplicial)
-    InvalidArgument(prefix + ".factorization", static_cast<int>(factorization), "must be supernodal or simplicial");
+  ValidateExactFactorization(factorization, prefix + ".factorization");
+  detail::SelectKernels(kernels, (prefix + ".kernels").c_str());  // throws for an unknown or unavailable set
   if (!(tolerance > 0.0 && tolerance <= 1e-3))
     InvalidArgument(prefix + ".tolerance", tolerance, "must be in (0, 1e-3]");
   if (max_refinements < 1) InvalidArgument(prefix + ".max_refinements", max_refinements, "must be >= 1");

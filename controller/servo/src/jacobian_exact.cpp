@@ -4,21 +4,20 @@
 // model and the partition); each Compute() refactors numerically (ExactSolver::kDirect) or
 // reuses an earlier call's factors with iterative refinement (kRefine) and refactors only when
 // that does not converge quickly.
-// Factorisation: supernodal Cholesky (SupernodalCholesky: dense panels, node-graph AMD); where
-// H_rr is not positive definite (tracked shapes away from equilibrium can make it indefinite)
-// it falls back to Eigen's SimplicialLDLT on the same ordering, which accepts negative pivots.
+// Factorisation: the ExactFactorization backend (hrr_factorization.h).
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <tuple>
 
 #include "softbench/common/check.h"
 #include "softbench/servo/arap_hessian.h"
 #include "softbench/servo/grasp.h"
 #include "softbench/servo/jacobian.h"
-#include "softbench/servo/supernodal_cholesky.h"
+#include "softbench/servo/hrr_factorization.h"
 
 namespace sb::servo {
 
@@ -26,33 +25,6 @@ namespace {
 
 using SolveStats = ExactSolveStats;
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// X = H_rr⁻¹ B with the LDLᵀ factors of `ldlt`, all right-hand sides at once. Eigen's
-// SimplicialLDLT::solve walks the sparse factor once per RHS column; here each factor entry
-// updates a contiguous row of all k RHS (row-major), which is several times faster for the
-// 12–96 RHS of a Jacobian.
-template <typename Ldlt, typename Rhs>
-RowMajorMatrix SolveMany(const Ldlt& ldlt, const Rhs& B) {
-  RowMajorMatrix Y = ldlt.permutationP() * B;
-  const Eigen::SparseMatrix<double>& L = ldlt.matrixL().nestedExpression();
-  const int n = static_cast<int>(L.cols());
-  const int* outer = L.outerIndexPtr();
-  const int* inner = L.innerIndexPtr();
-  const double* val = L.valuePtr();
-  for (int j = 0; j < n; ++j) {  // L y = b, unit lower (CSC: column j scatters into rows i > j)
-    const auto yj = Y.row(j);
-    for (int p = outer[j]; p < outer[j + 1]; ++p)
-      if (inner[p] > j) Y.row(inner[p]).noalias() -= val[p] * yj;
-  }
-  const Eigen::VectorXd& D = ldlt.vectorD();
-  for (int j = 0; j < n; ++j) Y.row(j) /= D(j);
-  for (int j = n - 1; j >= 0; --j) {  // Lᵀ x = y: row j of Lᵀ is column j of L
-    auto yj = Y.row(j);
-    for (int p = outer[j]; p < outer[j + 1]; ++p)
-      if (inner[p] > j) yj.noalias() -= val[p] * Y.row(inner[p]);
-  }
-  return ldlt.permutationPinv() * Y;
-}
 
 // Y = A X for a symmetric A stored with both triangles (CSC column j = row j): each output
 // row gathers contiguous rows of the row-major X.
@@ -69,12 +41,11 @@ RowMajorMatrix SymProduct(const Eigen::SparseMatrix<double>& A, const RowMajorMa
   return Y;
 }
 
-using HrrLdlt = Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, BlockAmdOrdering<3>>;
-
 class HessianJacobian final : public JacobianProvider {
  public:
   HessianJacobian(const lattice::LatticeModel& model, const NodePartition& p, ExactJacobianOptions o)
-      : model_(&model), p_(p), opt_(o), hess_(model) {
+      : model_(&model), p_(p), opt_(o), hess_(model), fact_(MakeHrrFactorization(o.factorization, o.kernels)) {
+    hess_.SetKernels(o.kernels);
     const int nl = model.NumNodes();
     std::vector<int> rslot(nl, -1), gslot(nl, -1);
     int nr = 0;
@@ -111,7 +82,7 @@ class HessianJacobian final : public JacobianProvider {
     }
     for (int c = 0; c < n; ++c) H_rr_.outerIndexPtr()[c + 1] += H_rr_.outerIndexPtr()[c];
     // Structural diagonal guarantees a valid symbolic analysis even where values vanish.
-    if (opt_.factorization == ExactFactorization::kSupernodal) chol_.Analyze(H_rr_);
+    fact_->Analyze(H_rr_);
   }
 
   std::string Name() const override { return "exact"; }
@@ -219,30 +190,14 @@ class HessianJacobian final : public JacobianProvider {
     return false;
   }
 
-  // Supernodal LLᵀ; SimplicialLDLᵀ (analysed on first use) where H_rr is not positive definite.
+  // The backend of ExactFactorization (its LDLᵀ fall-back where H_rr is not positive definite).
   bool Factor() {
-    stats_.factorization = "supernodal_llt";
-    if (opt_.factorization == ExactFactorization::kSupernodal && chol_.Factor(H_rr_)) {
-      use_ldlt_ = false;
-      return true;
-    }
-    stats_.factorization = "simplicial_ldlt";
-    use_ldlt_ = true;
-    if (!ldlt_analyzed_) {
-      ldlt_.analyzePattern(H_rr_);
-      ldlt_analyzed_ = true;
-    }
-    ldlt_.factorize(H_rr_);
-    if (ldlt_.info() != Eigen::Success) return false;
-    const auto& D = ldlt_.vectorD();
-    if (!D.allFinite()) return false;
-    const double dmax = D.cwiseAbs().maxCoeff();
-    return dmax > 0.0 && (D.array().abs() > 1e-12 * dmax).all();
+    const bool ok = fact_->Factor(H_rr_);
+    stats_.factorization = fact_->LastFactorization();
+    return ok;
   }
 
-  RowMajorMatrix SolveWithFactors(const RowMajorMatrix& B) const {
-    return use_ldlt_ ? SolveMany(ldlt_, B) : chol_.Solve(B);
-  }
+  RowMajorMatrix SolveWithFactors(const RowMajorMatrix& B) const { return fact_->Solve(B); }
 
   const lattice::LatticeModel* model_;
   NodePartition p_;
@@ -252,11 +207,8 @@ class HessianJacobian final : public JacobianProvider {
   Eigen::SparseMatrix<double> H_rr_;
   std::vector<int> rr_src_;
   std::vector<std::tuple<int, int, int>> rg_;  // (row in r, col in g, src)
-  SupernodalCholesky chol_;
-  HrrLdlt ldlt_;
-  bool ldlt_analyzed_ = false;
-  bool use_ldlt_ = false;  // the current factors are ldlt_'s (H_rr was not positive definite)
-  bool factored_ = false;  // ldlt_ holds valid factors of some earlier H_rr
+  std::unique_ptr<HrrFactorization> fact_;
+  bool factored_ = false;  // fact_ holds valid factors of some earlier H_rr
   int backoff_ = 0, skip_ = 0;  // kRefine: calls to refactor without trying the stale factors
   RowMajorMatrix X_;       // last solution H_rr⁻¹ B (warm start for kRefine)
   SolveStats stats_;

@@ -188,6 +188,19 @@ TEST_CASE("exact Jacobian falls back to LDLT where H_rr is indefinite, and still
   // J_sg must satisfy H_rr J_sg = −H_rg.
   const Eigen::MatrixXd resid = Eigen::MatrixXd(b.H_rr) * res.J_sg + b.H_rg;
   CHECK(resid.norm() / b.H_rg.norm() < 1e-8);
+  // The library LLᵀ backends refuse it too and fall back the same way.
+  for (ExactFactorization f :
+       {ExactFactorization::kSimplicialLlt, ExactFactorization::kCholmodSupernodal, ExactFactorization::kDenseLlt}) {
+    CAPTURE(ToString(f));
+    ExactJacobianOptions of;
+    of.factorization = f;
+    auto Jf = MakeExactJacobian(m, p, of);
+    const JacobianResult rf = Jf->Compute(in);
+    ExactSolveStats sf;
+    REQUIRE(GetExactSolveStats(*Jf, &sf));
+    CHECK(std::string(sf.factorization) == "simplicial_ldlt");
+    CHECK(Rel(rf.J_sg, res.J_sg) < 1e-10);
+  }
 
   // Positive control on the same rope at its bent equilibrium: the supernodal path is used.
   const Equilibrium eq = MakeEquilibrium(m, sc, Deform::kBent);
@@ -201,7 +214,7 @@ TEST_CASE("exact Jacobian falls back to LDLT where H_rr is indefinite, and still
   CHECK(std::string(st.factorization) == "supernodal_llt");
 }
 
-TEST_CASE("exact Jacobian: supernodal and simplicial factorisations agree; option parsing") {
+TEST_CASE("exact Jacobian: every factorisation backend agrees with the supernodal one; option parsing") {
   for (Shape shape : {Shape::kRope, Shape::kSheet, Shape::kVolume}) {
     CAPTURE(Name(shape));
     const lattice::LatticeModel m = MakeLattice(shape);
@@ -212,18 +225,30 @@ TEST_CASE("exact Jacobian: supernodal and simplicial factorisations agree; optio
     in.s = &eq.s;
     in.R = &eq.R;
     in.X_WG = eq.X_WG;
-    ExactJacobianOptions sn, smp;
-    smp.factorization = ExactFactorization::kSimplicial;
+    ExactJacobianOptions sn;
     const JacobianResult a = MakeExactJacobian(m, p, sn)->Compute(in);
-    auto Jb = MakeExactJacobian(m, p, smp);
-    const JacobianResult b = Jb->Compute(in);
     REQUIRE(a.status == JacobianStatus::kOk);
-    REQUIRE(b.status == JacobianStatus::kOk);
-    ExactSolveStats st;
-    REQUIRE(GetExactSolveStats(*Jb, &st));
-    CHECK(std::string(st.factorization) == "simplicial_ldlt");
-    CHECK(Rel(a.J_sg, b.J_sg) < 1e-10);
-    CHECK(Rel(a.J_sp, b.J_sp) < 1e-10);
+    // Each backend runs its own factorisation at this (positive definite) equilibrium, not the
+    // LDLᵀ fall-back: the stats name it.
+    const std::pair<ExactFactorization, const char*> backends[] = {
+        {ExactFactorization::kSimplicial, "simplicial_ldlt"},
+        {ExactFactorization::kSimplicialLlt, "simplicial_llt"},
+        {ExactFactorization::kCholmodSupernodal, "cholmod_supernodal_llt"},
+        {ExactFactorization::kDenseLlt, "dense_llt"}};
+    for (const auto& [f, ran] : backends) {
+      CAPTURE(ToString(f));
+      ExactJacobianOptions o;
+      o.factorization = f;
+      auto Jb = MakeExactJacobian(m, p, o);
+      const JacobianResult b = Jb->Compute(in);
+      REQUIRE(b.status == JacobianStatus::kOk);
+      ExactSolveStats st;
+      REQUIRE(GetExactSolveStats(*Jb, &st));
+      CHECK(std::string(st.factorization) == ran);
+      CHECK(Rel(a.J_sg, b.J_sg) < 1e-10);
+      CHECK(Rel(a.J_sp, b.J_sp) < 1e-10);
+      CHECK(ExactFactorizationFromString(ToString(f)) == f);
+    }
   }
   CHECK(ExactFactorizationFromString("supernodal") == ExactFactorization::kSupernodal);
   CHECK(ExactFactorizationFromString("simplicial") == ExactFactorization::kSimplicial);

@@ -24,6 +24,7 @@
 
 #include "softbench/common/geometry.h"
 #include "softbench/lattice/arap.h"
+#include "softbench/servo/hrr_factorization.h"
 #include "softbench/servo/partition.h"
 
 namespace sb::servo {
@@ -79,23 +80,15 @@ const char* ToString(ExactSolver s);
 /// "direct" | "refine"; throws std::invalid_argument naming `field` otherwise.
 ExactSolver ExactSolverFromString(const std::string& s, const std::string& field = "jacobian.exact.solver");
 
-/// How H_rr is factored (both on the same node-graph AMD ordering, symbolic analysis once):
-///   kSupernodal  SupernodalCholesky (dense panels); where H_rr is not positive definite (tracked
-///                shapes away from equilibrium) it falls back to kSimplicial for that call. Default:
-///                measured 2.5–3× faster factorisation on the 8×8×3 sheet (servo_bench).
-///   kSimplicial  Eigen's SimplicialLDLT always (the earlier solver, kept for comparison).
-enum class ExactFactorization { kSupernodal, kSimplicial };
-const char* ToString(ExactFactorization f);
-/// "supernodal" | "simplicial"; throws std::invalid_argument naming `field` otherwise.
-ExactFactorization ExactFactorizationFromString(const std::string& s,
-                                                const std::string& field = "jacobian.exact.factorization");
-
 struct ExactJacobianOptions {
   /// Also form J_sg (3 n_g right-hand sides). false: solve only the 6 m right-hand sides
   /// H_rg·G for J_sp (J_sg left empty) — the fast path for the control loop.
   bool compute_jsg = true;
   ExactSolver solver = ExactSolver::kDirect;
   ExactFactorization factorization = ExactFactorization::kSupernodal;
+  /// Dense kernels of the ARAP Hessian assembly and of kSupernodal (kernels.h); kBest picks
+  /// AVX2+FMA where the CPU has them. The sets differ only in rounding (~1e-16 relative).
+  DenseKernelSet kernels = DenseKernelSet::kBest;
   /// kRefine: stop when ‖ΔX‖_F ≤ tolerance·‖X‖_F (the remaining error is then ≈ ρ·tolerance,
   /// ρ < 1 the contraction of the stale factorisation). In (0, 1e-3].
   double tolerance = 1e-10;
