@@ -8,11 +8,9 @@ add_library(softbench_tracking
   src/rigid_icp.cpp
   src/correspondences.cpp
   src/lattice_fit.cpp
-  src/sparse_backend.cpp
-  src/sparse_backend_suitesparse.cpp
   src/tracker.cpp
 )
 add_library(softbench::tracking ALIAS softbench_tracking)
 target_include_directories(softbench_tracking PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(softbench_tracking PUBLIC softbench::lattice PRIVATE softbench::nanoflann softbench::suitesparse)
+target_link_libraries(softbench_tracking PUBLIC softbench::lattice PRIVATE softbench::nanoflann)
 softbench_target_defaults(softbench_tracking)

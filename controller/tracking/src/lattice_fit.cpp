@@ -9,7 +9,6 @@
 #include <limits>
 
 #include "softbench/common/check.h"
-#include "sparse_backend.h"
 
 namespace sb::tracking {
 namespace {
@@ -155,18 +154,6 @@ void RefineRotationPair(const Mat3& Fa, const Mat3& Fb, Mat3* Ra, Mat3* Rb, bool
 
 const char* ToString(TrackingSystem s) { return s == TrackingSystem::kPaper ? "paper" : "symmetric"; }
 
-const char* ToString(SparseBackend b) {
-  switch (b) {
-    case SparseBackend::kAuto: return "auto";
-    case SparseBackend::kEigenLdlt: return "eigen_ldlt";
-    case SparseBackend::kCholmod: return "cholmod";
-    case SparseBackend::kEigenLu: return "eigen_lu";
-    case SparseBackend::kKlu: return "klu";
-    case SparseBackend::kUmfpack: return "umfpack";
-  }
-  return "unknown";
-}
-
 const char* ToString(FitStatus s) {
   switch (s) {
     case FitStatus::kConverged: return "converged";
@@ -180,13 +167,6 @@ TrackingSystem ParseTrackingSystem(const std::string& name, const std::string& f
   if (name == "paper") return TrackingSystem::kPaper;
   if (name == "symmetric") return TrackingSystem::kSymmetric;
   InvalidArgument(field, name, "must be paper or symmetric");
-}
-
-SparseBackend ParseSparseBackend(const std::string& name, const std::string& field) {
-  for (SparseBackend b : {SparseBackend::kAuto, SparseBackend::kEigenLdlt, SparseBackend::kCholmod,
-                          SparseBackend::kEigenLu, SparseBackend::kKlu, SparseBackend::kUmfpack})
-    if (name == ToString(b)) return b;
-  InvalidArgument(field, name, "must be auto, eigen_ldlt, cholmod, eigen_lu, klu or umfpack");
 }
 
 void LatticeFitOptions::Validate(const std::string& prefix) const {
@@ -204,7 +184,7 @@ void LatticeFitOptions::Validate(const std::string& prefix) const {
   if (!(tolerance > 0) || !std::isfinite(tolerance)) InvalidArgument(prefix + ".tolerance", tolerance, "must be finite and > 0 [m]");
   if (!(energy_tolerance >= 0) || !std::isfinite(energy_tolerance))
     InvalidArgument(prefix + ".energy_tolerance", energy_tolerance, "must be finite and >= 0 (0 = off)");
-  if (system == TrackingSystem::kPaper && (backend == SparseBackend::kEigenLdlt || backend == SparseBackend::kCholmod))
+  if (system == TrackingSystem::kPaper && lattice::IsCholesky(backend))
     InvalidArgument(prefix + ".backend", ToString(backend), "a Cholesky backend needs " + prefix + ".system = symmetric");
 }
 
@@ -217,7 +197,7 @@ LatticeFitter::LatticeFitter(const lattice::LatticeModel& model, const LatticeFi
   // the symmetric system (CHOLMOD solves faster but factors slower, a wash at 5–20 iterations);
   // KLU factors the paper's non-symmetric system 1.3–2× faster than SparseLU.
   if (b == SparseBackend::kAuto) b = sym ? SparseBackend::kEigenLdlt : SparseBackend::kKlu;
-  solver_ = MakeSparseSolver(b, sym);
+  solver_ = lattice::MakeSparseSolver(b, sym, "fit.backend");
 
   const int nl = model.NumNodes();
   // A_ has the pattern of L (which already holds the tet edges and the diagonal); BᵀB only

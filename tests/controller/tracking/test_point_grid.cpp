@@ -11,7 +11,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "../../../controller/tracking/src/sparse_backend.h"
+#include "softbench/lattice/sparse_backend.h"
 #include "softbench/tracking/cloud_filter.h"
 #include "softbench/tracking/kd_tree.h"
 #include "softbench/tracking/point_grid.h"
@@ -229,7 +229,7 @@ TEST_CASE("Eigen LDLT backend: the fused 3-column solve equals Eigen's solve", "
       }
   Eigen::SparseMatrix<double> A(n, n);
   A.setFromTriplets(t.begin(), t.end());
-  auto solver = MakeSparseSolver(SparseBackend::kEigenLdlt, true);
+  auto solver = lattice::MakeSparseSolver(lattice::SparseBackend::kEigenLdlt, true);
   REQUIRE(solver->Analyze(A));
   REQUIRE(solver->Factorize(A));
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ref(A);

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "../../../controller/tracking/src/sparse_backend.h"
+#include "softbench/lattice/sparse_backend.h"
 #include "tracking_script.h"
 
 using namespace sb;

@@ -22,28 +22,25 @@
 
 #include "softbench/lattice/arap.h"
 #include "softbench/lattice/lattice.h"
+#include "softbench/lattice/sparse_backend.h"
 
 namespace sb::tracking {
 
 enum class TrackingSystem { kPaper, kSymmetric };
 
-enum class SparseBackend {
-  kAuto,         ///< the measured fastest for the system: kEigenLdlt (symmetric), kKlu (paper)
-  kEigenLdlt,    ///< Eigen::SimplicialLDLT (symmetric only)
-  kCholmod,      ///< SuiteSparse CHOLMOD simplicial LDLᵀ via Eigen::CholmodSimplicialLDLT (symmetric only)
-  kEigenLu,      ///< Eigen::SparseLU, COLAMD ordering
-  kKlu,          ///< SuiteSparse KLU
-  kUmfpack,      ///< SuiteSparse UMFPACK
-};
+// The sparse solvers live with the lattice (sparse_backend.h); the fit's `backend` names one.
+using lattice::ParseSparseBackend;
+using lattice::SparseBackend;
+using lattice::SparseSolver;
+using lattice::ToString;
+
 const char* ToString(TrackingSystem s);
-const char* ToString(SparseBackend b);
-/// Parses "paper" / "symmetric", and "auto", "eigen_ldlt", "cholmod", "eigen_lu", "klu",
-/// "umfpack"; throws std::invalid_argument naming `field` otherwise.
+/// Parses "paper" / "symmetric"; throws std::invalid_argument naming `field` otherwise.
 TrackingSystem ParseTrackingSystem(const std::string& name, const std::string& field = "fit.system");
-SparseBackend ParseSparseBackend(const std::string& name, const std::string& field = "fit.backend");
 
 struct LatticeFitOptions {
   TrackingSystem system = TrackingSystem::kSymmetric;
+  /// kAuto: the measured fastest for the system, kEigenLdlt (symmetric) or kKlu (paper).
   SparseBackend backend = SparseBackend::kAuto;
   /// Γ at nodes of tets holding matched points [-] (paper: 0.1, the default). 0.1 weakens the
   /// ARAP prior exactly where the nearest-neighbour targets pull, and their tangential bias
@@ -129,8 +126,6 @@ struct LatticeFitResult {
   double factor_ms = 0.0;    ///< assembly + numeric factorisation [ms]
   double iterate_ms = 0.0;   ///< all flip-flop iterations [ms]
 };
-
-class SparseSolver;  // private backend interface (src/sparse_backend.h)
 
 class LatticeFitter {
  public:

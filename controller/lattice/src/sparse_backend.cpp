@@ -1,4 +1,4 @@
-#include "sparse_backend.h"
+#include "softbench/lattice/sparse_backend.h"
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
@@ -6,8 +6,9 @@
 #include <vector>
 
 #include "softbench/common/check.h"
+#include "sparse_backend_impl.h"
 
-namespace sb::tracking {
+namespace sb::lattice {
 namespace {
 
 // SimplicialLDLT may report success on a singular matrix with a zero pivot: check D too.
@@ -108,9 +109,28 @@ class EigenLu final : public SparseSolver {
 
 }  // namespace
 
-std::unique_ptr<SparseSolver> MakeSparseSolver(SparseBackend backend, bool symmetric) {
-  if (!symmetric && (backend == SparseBackend::kEigenLdlt || backend == SparseBackend::kCholmod))
-    InvalidArgument("fit.backend", ToString(backend), "a Cholesky backend needs fit.system = symmetric");
+const char* ToString(SparseBackend b) {
+  switch (b) {
+    case SparseBackend::kAuto: return "auto";
+    case SparseBackend::kEigenLdlt: return "eigen_ldlt";
+    case SparseBackend::kCholmod: return "cholmod";
+    case SparseBackend::kEigenLu: return "eigen_lu";
+    case SparseBackend::kKlu: return "klu";
+    case SparseBackend::kUmfpack: return "umfpack";
+  }
+  return "unknown";
+}
+
+SparseBackend ParseSparseBackend(const std::string& name, const std::string& field) {
+  for (SparseBackend b : {SparseBackend::kAuto, SparseBackend::kEigenLdlt, SparseBackend::kCholmod,
+                          SparseBackend::kEigenLu, SparseBackend::kKlu, SparseBackend::kUmfpack})
+    if (name == ToString(b)) return b;
+  InvalidArgument(field, name, "must be auto, eigen_ldlt, cholmod, eigen_lu, klu or umfpack");
+}
+
+std::unique_ptr<SparseSolver> MakeSparseSolver(SparseBackend backend, bool symmetric, const std::string& field) {
+  if (!symmetric && IsCholesky(backend))
+    InvalidArgument(field, ToString(backend), "a Cholesky backend needs a symmetric system (fit.system = symmetric)");
   switch (backend) {
     case SparseBackend::kEigenLdlt: return std::make_unique<EigenLdlt>();
     case SparseBackend::kEigenLu: return std::make_unique<EigenLu>();
@@ -122,4 +142,4 @@ std::unique_ptr<SparseSolver> MakeSparseSolver(SparseBackend backend, bool symme
   SB_CHECK_MSG(false, "MakeSparseSolver: unresolved backend " << static_cast<int>(backend));
 }
 
-}  // namespace sb::tracking
+}  // namespace sb::lattice

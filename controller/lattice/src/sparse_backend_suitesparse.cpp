@@ -3,9 +3,9 @@
 #include <Eigen/KLUSupport>
 #include <Eigen/UmfPackSupport>
 
-#include "sparse_backend.h"
+#include "sparse_backend_impl.h"
 
-namespace sb::tracking {
+namespace sb::lattice {
 namespace {
 
 template <class Solver>
@@ -38,4 +38,4 @@ std::unique_ptr<SparseSolver> MakeUmfpackSolver() {
   return std::make_unique<Wrapped<Eigen::UmfPackLU<Eigen::SparseMatrix<double>>>>();
 }
 
-}  // namespace sb::tracking
+}  // namespace sb::lattice
