@@ -2,32 +2,14 @@
 // fixed ("handle") nodes. Shared by tracking, the Jacobians, the ARAP plant and the planner.
 #include "softbench/lattice/arap.h"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "softbench/common/check.h"
+#include "softbench/lattice/rotation_fit.h"
 
 namespace sb::lattice {
-
-namespace {
-
-// Polar factor of F with the reflection fixed: the rotation maximising tr(Rᵀ F).
-// A degenerate (e.g. all-zero) F gives some rotation; a non-finite F gives identity so the
-// caller's finiteness check (not a crash) reports it.
-Mat3 PolarRotation(const Mat3& F) {
-  if (!F.allFinite()) return Mat3::Identity();
-  Eigen::JacobiSVD<Mat3> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 U = svd.matrixU();
-  const Mat3& V = svd.matrixV();
-  // det(U Vᵀ) < 0: flip the column of the smallest singular value (the SVD sorts them
-  // in decreasing order), which costs the least in tr(Rᵀ F).
-  if ((U * V.transpose()).determinant() < 0.0) U.col(2) = -U.col(2);
-  return U * V.transpose();
-}
-
-}  // namespace
 
 void ComputeRotations(const LatticeModel& model, const Points& s, Rotations* R) {
   SB_CHECK(R != nullptr);

@@ -1,10 +1,10 @@
 #include "softbench/tracking/rigid_icp.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/SVD>
 #include <cmath>
 
 #include "softbench/common/check.h"
+#include "softbench/lattice/rotation_fit.h"
 
 namespace sb::tracking {
 
@@ -23,7 +23,7 @@ void IcpOptions::Validate(const std::string& prefix) const {
   if (max_points < 0) InvalidArgument(prefix + ".max_points", max_points, "must be >= 0 (0 = all)");
 }
 
-IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Points& dst, const PointKdTree& dst_tree,
+IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Points& dst, const NeighbourIndex& dst_tree,
                      const IcpOptions& o, const Isometry3& X_init, IcpScratch* scratch) {
   SB_CHECK(count <= src.cols());
   const bool plane = o.metric == IcpMetric::kPointToPlane;
@@ -74,10 +74,7 @@ IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Po
     if (!plane) {
       Mat3 H = Mat3::Zero();
       for (int k = 0; k < np; ++k) H += (R * src.col(sc.pair_src[k]) + t - cx) * (dst.col(sc.pair_dst[k]) - cq).transpose();
-      Eigen::JacobiSVD<Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Mat3 V = svd.matrixV();
-      if ((V * svd.matrixU().transpose()).determinant() < 0) V.col(2) = -V.col(2);
-      dR = V * svd.matrixU().transpose();
+      dR = lattice::KabschRotation(H);
       dt = cq - dR * cx;
     } else {
       // Linearised about the centroid c = cx: x' = x + ω × (x − c) + v.
