@@ -7,6 +7,7 @@ add_library(softbench_tracking
   src/surface_normals.cpp
   src/rigid_icp.cpp
   src/correspondences.cpp
+  src/anderson.cpp
   src/lattice_fit.cpp
   src/tracker.cpp
 )

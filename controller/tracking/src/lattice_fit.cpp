@@ -397,12 +397,10 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   const bool warm_it = options_.fast_rotations && options_.warm_rotations;
   double E = Rotations(s_new_, warm, need_e || nf == 0, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);
   if (depth > 0) {
-    aa_dg_.resize(3 * nf, depth);
-    aa_df_.resize(3 * nf, depth);
+    anderson_.Start(3 * nf, depth);
     aa_g_.resize(3 * nf);
     aa_f_.resize(3 * nf);
   }
-  int hist = 0, slot = 0;
   double prev_change = -1.0, prev_ratio = 0.0;
   res.status = FitStatus::kNotConverged;
   for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
@@ -446,29 +444,18 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
     const double E_prev = E;
     bool accelerated = false;
     if (depth > 0 && !small) {
-      // Anderson acceleration (type II, Walker & Ni 2011; for local-global ARAP: Peng et al.
-      // 2018): s' = g_k − ΔG θ with θ minimising ‖f_k − ΔF θ‖, f = g(s) − s, over the last
-      // `depth` differences. Guarded by the energy: a step that does not lower E is replaced
-      // by the plain step (which never raises it) and the history restarts.
+      // Anderson acceleration (anderson.h), guarded by the energy: a step that does not lower
+      // E is replaced by the plain step (which never raises it) and the history restarts.
       for (int a = 0; a < nf; ++a)
         for (int d = 0; d < 3; ++d) {
-          const double g = x_(a, d), f = g - s_new_(d, free_[a]);
-          if (it > 0) aa_dg_(3 * a + d, slot) = g - aa_g_(3 * a + d), aa_df_(3 * a + d, slot) = f - aa_f_(3 * a + d);
-          aa_g_(3 * a + d) = g, aa_f_(3 * a + d) = f;
+          const double g = x_(a, d);
+          aa_g_(3 * a + d) = g, aa_f_(3 * a + d) = g - s_new_(d, free_[a]);
         }
-      if (it > 0) hist = std::min(hist + 1, depth), slot = (slot + 1) % depth;
-      if (hist > 0) {
-        const auto dF = aa_df_.leftCols(hist), dG = aa_dg_.leftCols(hist);
-        Eigen::MatrixXd M = dF.transpose() * dF;
-        M.diagonal().array() += 1e-10 * (M.trace() / hist + 1e-300);
-        const Eigen::VectorXd th = M.ldlt().solve(dF.transpose() * aa_f_);
-        if (th.allFinite()) {
-          const Eigen::VectorXd xs = aa_g_ - dG * th;
-          for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = xs.segment<3>(3 * a);
-          E = Rotations(s_new_, warm_it, true, R) + DataEnergy(matched, targets, s_new_);
-          accelerated = E < E_prev;
-          if (!accelerated) hist = 0, slot = 0;
-        }
+      if (anderson_.Extrapolate(aa_g_, aa_f_, &aa_x_)) {
+        for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = aa_x_.segment<3>(3 * a);
+        E = Rotations(s_new_, warm_it, true, R) + DataEnergy(matched, targets, s_new_);
+        accelerated = E < E_prev;
+        if (!accelerated) anderson_.Restart();
       }
     }
     if (!accelerated) {

@@ -23,6 +23,7 @@
 #include "softbench/lattice/arap.h"
 #include "softbench/lattice/lattice.h"
 #include "softbench/lattice/sparse_backend.h"
+#include "softbench/tracking/anderson.h"
 
 namespace sb::tracking {
 
@@ -181,8 +182,8 @@ class LatticeFitter {
   Points scat_re_;              // per CSR edge e = (i, j): rest_edge_ of the reverse edge (j, i)
   Points scat_gre_;             // per call: γ_i scat_re_ (symmetric) or scat_re_ (paper)
   Points nb_, own_;             // per node j: Σ_i R_i scat_gre_(i→j), and R_j rest_edge_sum_ (see Rotations)
-  Eigen::MatrixXd aa_dg_, aa_df_;  // Anderson history: differences of g(s) and of f = g(s) − s
-  Eigen::VectorXd aa_g_, aa_f_;    // the last g(s) and f, free nodes flattened (x, y, z per node)
+  AndersonAcceleration anderson_;
+  Eigen::VectorXd aa_g_, aa_f_, aa_x_;  // g(s), f = g(s) − s and the extrapolated s, free nodes flattened (x, y, z per node)
   std::vector<double> rest_sq_;  // per node: Σ_j (w_ij / 2) ‖s^u_i − s^u_j‖²
   Eigen::MatrixXd rhs_, x_, rhs_known_;
 };
