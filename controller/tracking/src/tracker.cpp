@@ -196,6 +196,41 @@ void Tracker::ApplyRigid(const Isometry3& X) {
   n_c_ = Rx * n_c_;
 }
 
+std::string Tracker::RecoverStartOffset(const PointCloud& cloud_W, const Vec3& p_WC, std::span<const GripperPose> grippers,
+                                        const CameraView* view, int nk, TrackResult* r, int* nd, bool* skip_deformation) {
+  // Start phase (after construction / Reset, until the pose settles): the start shape may
+  // be a few cm off, which the normal crop hides (see RecoveryOptions).
+  const RecoveryOptions& ro = options_.recovery;
+  s_before_ = s_work_;  // member scratch: same size every frame, no allocation
+  while (r->recovery_passes < ro.max_passes) {
+    ++r->recovery_passes;
+    // Wide crop around the current estimate: the far end of the cloud shows the slide.
+    if (CropAndIndex(cloud_W, p_work_, ro.crop_margin, grippers, view) < options_.min_cloud_points) break;
+    const int nr = GatherVisible(p_work_, p_WC);
+    if (nr < options_.min_matched_points) break;
+    const IcpResult rec = AlignRigid(p_vis_, &n_vis_, nr, d_f_, cloud_tree_, ro.icp, Isometry3::Identity(), &icp_scratch_);
+    if (!rec.ok) break;
+    s_pass_ = s_work_;
+    ApplyRigid(rec.X);
+    r->icp_rmse = rec.rmse;
+    r->icp_iterations += rec.iterations;
+    r->icp_converged = rec.converged;
+    // A pass that no longer moves the estimate: the rigid pose has converged.
+    if ((s_work_ - s_pass_).colwise().norm().maxCoeff() < ro.min_motion) break;
+  }
+  // A crop around the recovered estimate for the deformation (a little wider than the
+  // normal one: the estimate may still be a few mm off, and a cut-off end would pull it back).
+  *nd = CropAndIndex(cloud_W, p_work_, std::max(options_.filter.margin, ro.fit_margin), grippers, view);
+  r->cloud_points = *nd;
+  if (*nd < options_.min_cloud_points) return std::to_string(*nd) + " cloud points in the recovered crop box";
+  // Rigid-only while the pose is still moving (a deformation fitted now would absorb the
+  // offset); a frame whose passes moved no node by more than settle_motion ends the phase.
+  r->recovery_motion = (s_work_ - s_before_).colwise().norm().maxCoeff();
+  // (Never with known nodes: the fit is what holds them at the gripper positions.)
+  *skip_deformation = ro.rigid_only && nk == 0 && r->recovery_motion > ro.settle_motion;
+  return "";
+}
+
 TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::span<const GripperPose> grippers,
                            const CameraView* view) {
   const auto t0 = Clock::now();
@@ -280,37 +315,8 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
     ApplyRigid(icp.X);
     // Not with >= 3 known nodes (icp_with_known_nodes): the grippers already fix the pose.
     if (options_.recovery.enabled && starting_ && nk < 3) {
-      // Start phase (after construction / Reset, until the pose settles): the start shape may
-      // be a few cm off, which the normal crop hides (see RecoveryOptions).
-      const RecoveryOptions& ro = options_.recovery;
-      s_before_ = s_work_;  // member scratch: same size every frame, no allocation
-      while (r.recovery_passes < ro.max_passes) {
-        ++r.recovery_passes;
-        // Wide crop around the current estimate: the far end of the cloud shows the slide.
-        if (CropAndIndex(cloud_W, p_work_, ro.crop_margin, grippers, view) < options_.min_cloud_points) break;
-        const int nr = GatherVisible(p_work_, p_WC);
-        if (nr < options_.min_matched_points) break;
-        const IcpResult rec = AlignRigid(p_vis_, &n_vis_, nr, d_f_, cloud_tree_, ro.icp, Isometry3::Identity(), &icp_scratch_);
-        if (!rec.ok) break;
-        s_pass_ = s_work_;
-        ApplyRigid(rec.X);
-        r.icp_rmse = rec.rmse;
-        r.icp_iterations += rec.iterations;
-        r.icp_converged = rec.converged;
-        // A pass that no longer moves the estimate: the rigid pose has converged.
-        if ((s_work_ - s_pass_).colwise().norm().maxCoeff() < ro.min_motion) break;
-      }
-      // A crop around the recovered estimate for the deformation (a little wider than the
-      // normal one: the estimate may still be a few mm off, and a cut-off end would pull it back).
-      nd = CropAndIndex(cloud_W, p_work_, std::max(options_.filter.margin, ro.fit_margin), grippers, view);
-      r.cloud_points = nd;
-      if (nd < options_.min_cloud_points)
-        return lost(TrackStatus::kTrackingLost, std::to_string(nd) + " cloud points in the recovered crop box");
-      // Rigid-only while the pose is still moving (a deformation fitted now would absorb the
-      // offset); a frame whose passes moved no node by more than settle_motion ends the phase.
-      r.recovery_motion = (s_work_ - s_before_).colwise().norm().maxCoeff();
-      // (Never with known nodes: the fit is what holds them at the gripper positions.)
-      skip_deformation = ro.rigid_only && nk == 0 && r.recovery_motion > ro.settle_motion;
+      std::string why = RecoverStartOffset(cloud_W, p_WC, grippers, view, nk, &r, &nd, &skip_deformation);
+      if (!why.empty()) return lost(TrackStatus::kTrackingLost, std::move(why));
     }
     // Visible set after the registration (§IV-B, last paragraph): re-test the rotated normals.
     nv = SelectVisible(p_work_, n_c_, normals_.two_sided, p_WC, &visible_);

@@ -225,6 +225,13 @@ class Tracker {
   int GatherVisible(const Points& p, const Vec3& p_WC);
   // Applies a rigid X to the working state (s_work_, p_work_, R_work_, n_c_).
   void ApplyRigid(const Isometry3& X);
+  // Start-offset recovery (RecoveryOptions, the start phase without held grippers, nk < 3
+  // known nodes): rigid ICP passes on a wide crop around the working estimate until a pass no
+  // longer moves it, then the crop for the deformation (*nd, d_f_, cloud_tree_). Sets the
+  // recovery and ICP fields of *r and *skip_deformation (rigid-only while the pose still moves).
+  // Returns why tracking is lost, or an empty string.
+  std::string RecoverStartOffset(const PointCloud& cloud_W, const Vec3& p_WC, std::span<const GripperPose> grippers,
+                                 const CameraView* view, int nk, TrackResult* r, int* nd, bool* skip_deformation);
 
   lattice::LatticeModel model_;
   TrackerOptions options_;
