@@ -198,11 +198,11 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
   const int n_v = SelectVisible(p_prev, n_c, rn.two_sided, eye, &vis);
   Points src(3, n_v), src_n(3, n_v);
   for (int a = 0; a < n_v; ++a) src.col(a) = p_prev.col(vis[a]), src_n.col(a) = n_c.col(vis[a]);
-  PointKdTree tree;
+  NeighbourIndex tree;
   IcpScratch icp_scratch;
   IcpResult icp;
   out->push_back({"icp", Measure(reps, [&] {
-                    tree.Build(d_f, n_f);
+                    tree.Build(d_f, n_f, NeighbourIndex::kNearest);
                     icp = AlignRigid(src, &src_n, n_v, d_f, tree, to.icp, Isometry3::Identity(), &icp_scratch);
                   }),
                   ""});
@@ -212,6 +212,7 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
   Points targets;
   CorrespondenceScratch cs;
   int n_a = 0;
+  tree.Prepare(NeighbourIndex::kMutual);
   out->push_back({"correspondences", Measure(reps, [&] {
                     n_a = FindCorrespondences(p_prev, vis, d_f, n_f, tree, to.correspondences, &matched, &targets, &cs);
                   }),
@@ -219,24 +220,25 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
   out->back().note = std::to_string(n_a) + " of " + std::to_string(n_v) + " visible matched, hash " + BitsHash(targets.leftCols(n_a));
   // The nearest-neighbour index on the correspondence workload (build over the cloud and over
   // the visible points, every visible point -> cloud, every cloud point -> visible): the grid
-  // (PointKdTree::Nearest) against nanoflann's k-d tree (KNearest with k = 1), same answers.
+  // (NeighbourIndex::Nearest) against nanoflann's k-d tree (KNearest with k = 1), same answers.
   {
     Points pv(3, n_v);
     for (int a = 0; a < n_v; ++a) pv.col(a) = p_prev.col(vis[a]);
-    PointKdTree ic, iv;
+    NeighbourIndex ic, iv;
     long sum = 0;
     std::vector<int> nn(std::max(n_v, n_f)), nn2(n_f);
-    PointGrid scratch;
+    MutualScratch scratch;
     int fallback = 0;
     for (int mode = 0; mode < 3; ++mode) {
       // nn_grid_batch: the same answers through NearestMutual (what the correspondences use:
       // one grid, over the cloud; the grid over the visible points only for its fallback).
       out->push_back({mode == 0 ? "nn_grid" : (mode == 1 ? "nn_kdtree" : "nn_grid_batch"), Measure(reps, [&] {
-                        if (mode != 2) ic.Build(d_f, n_f), iv.Build(pv, n_v);
+                        const unsigned q = mode == 0 ? NeighbourIndex::kNearest : NeighbourIndex::kKNearest;
+                        if (mode != 2) ic.Build(d_f, n_f, q), iv.Build(pv, n_v, q);
                         int j;
                         double d2;
                         if (mode == 2) {
-                          ic.Build(d_f, n_f);
+                          ic.Build(d_f, n_f, NeighbourIndex::kMutual);
                           fallback = ic.NearestMutual(pv, n_v, nn.data(), nn2.data(), &scratch);
                           for (int a = 0; a < n_v; ++a) sum += nn[a];
                           for (int k = 0; k < n_f; ++k) sum += nn2[k];
@@ -249,6 +251,7 @@ void TimeTracking(const Scene& sc, const StageOptions& o, std::vector<StageTimin
     }
     out->back().note += ", " + std::to_string(fallback) + " fallback";
     // The batch must give the one-by-one answers (else the timings compare different work).
+    ic.Prepare(NeighbourIndex::kNearest);
     ic.NearestMutual(pv, n_v, nn.data(), nn2.data(), &scratch);
     for (int a = 0; a < n_v; ++a)
       if (nn[a] != ic.Nearest(pv.col(a))) throw std::runtime_error("perf: NearestMutual differs (visible -> cloud)");

@@ -1,7 +1,7 @@
 # The paper's tracking pipeline (§IV). Sees only what a robot sees: the cloud in W, the
 # camera centre/pose, the gripper poses and the rest cloud p^u. Never links engine targets.
 add_library(softbench_tracking
-  src/kd_tree.cpp
+  src/neighbour_index.cpp
   src/point_grid.cpp
   src/cloud_filter.cpp
   src/surface_normals.cpp

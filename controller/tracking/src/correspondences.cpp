@@ -12,7 +12,7 @@ void CorrespondenceOptions::Validate(const std::string& prefix) const {
 }
 
 int FindCorrespondences(const Points& p, const std::vector<int>& visible, const Points& d, int d_count,
-                        const PointKdTree& d_tree, const CorrespondenceOptions& o, std::vector<int>* matched,
+                        const NeighbourIndex& d_tree, const CorrespondenceOptions& o, std::vector<int>* matched,
                         Points* targets, CorrespondenceScratch* sc) {
   SB_CHECK(matched && targets && sc);
   SB_CHECK(d_tree.Size() == d_count);
@@ -31,7 +31,7 @@ int FindCorrespondences(const Points& p, const std::vector<int>& visible, const 
   // queried by every cloud point, and the cloud grid queried by every visible point).
   if (static_cast<int>(sc->nn_d.size()) < d_count) sc->nn_d.resize(d_count);
   if (static_cast<int>(sc->nn_v.size()) < nv) sc->nn_v.resize(nv);
-  sc->fallback = d_tree.NearestMutual(sc->pv, nv, sc->nn_v.data(), sc->nn_d.data(), &sc->pv_grid);
+  sc->fallback = d_tree.NearestMutual(sc->pv, nv, sc->nn_v.data(), sc->nn_d.data(), &sc->mutual);
   for (int k = 0; k < d_count; ++k) {
     const int a = sc->nn_d[k];
     sc->sum.col(a) += d.col(k);

@@ -225,7 +225,7 @@ inline bool PointGrid::Done(const int* c, const double* qa, int k, double best) 
 // NearestMutual's 3×3×3 cells around c (one contiguous x-run per y, z; with cells about as
 // big as the point spacing this is the whole search for almost every query), vectorised: the
 // query's own nearest, and the query (column j) offered to every point read as its nearest.
-void PointGrid::ScanBlock(const int* c, const double* qa, double* best, int* bi, int j) const {
+void PointGrid::ScanBlock(const int* c, const double* qa, double* best, int* bi, int j, double* sb, double* sj) const {
   const int nx = n_[0], ny = n_[1], nz = n_[2];
   const int x0 = std::max(0, c[0] - 1), x1 = std::min(nx - 1, c[0] + 1);
   const int y0 = std::max(0, c[1] - 1), y1 = std::min(ny - 1, c[1] + 1);
@@ -238,7 +238,7 @@ void PointGrid::ScanBlock(const int* c, const double* qa, double* best, int* bi,
     }
   // The lanes carry the column index as a double (exact below 2^53); none yet: +inf.
   double bid = *bi < 0 ? kInf : *bi;
-  const Soa g{xs_.data(), ys_.data(), zs_.data(), ids_.data(), sb_.data(), sj_.data()};
+  const Soa g{xs_.data(), ys_.data(), zs_.data(), ids_.data(), sb, sj};
   scan_scatter_(g, ab, nr, qa, best, &bid, j);
   if (bid < kInf) *bi = static_cast<int>(bid);
 }
@@ -324,11 +324,11 @@ int PointGrid::Beyond(const int* c, const double* qa, double best, int bi, doubl
   return Finish(bi, best, dist2);
 }
 
-int PointGrid::NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, PointGrid* q_grid) const {
+int PointGrid::NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, MutualScratch* scratch) const {
   const int m = count < 0 ? static_cast<int>(Q.cols()) : count;
   const int n = Size();
   SB_CHECK(m <= Q.cols());
-  SB_CHECK((m == 0 || q_nn != nullptr) && (n == 0 || p_nn != nullptr) && q_grid != nullptr && q_grid != this);
+  SB_CHECK((m == 0 || q_nn != nullptr) && (n == 0 || p_nn != nullptr) && scratch != nullptr && &scratch->q_grid != this);
   if (n == 0 || m == 0) {
     std::fill(q_nn, q_nn + (n == 0 ? m : 0), -1);
     std::fill(p_nn, p_nn + (m == 0 ? n : 0), -1);
@@ -336,8 +336,11 @@ int PointGrid::NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, P
   }
   // Pass 1, per query j: its own search (Nearest, unchanged), and while reading the 3×3×3
   // cells each point there records its nearest query so far (sb/si by sorted slot).
-  sb_.assign(n + kPad, kInf);
-  sj_.assign(n + kPad, -1.0);
+  std::vector<double>& sb = scratch->sb;
+  std::vector<double>& sj = scratch->sj;
+  sb.assign(n + kPad, kInf);
+  sj.assign(n + kPad, -1.0);
+  PointGrid* q_grid = &scratch->q_grid;
   for (int j = 0; j < m; ++j) {
     const double qa[3] = {Q(0, j), Q(1, j), Q(2, j)};
     if (!(std::isfinite(qa[0]) && std::isfinite(qa[1]) && std::isfinite(qa[2])))
@@ -345,7 +348,7 @@ int PointGrid::NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, P
     const int c[3] = {CellCoord(qa[0], 0), CellCoord(qa[1], 1), CellCoord(qa[2], 2)};
     double best = std::numeric_limits<double>::infinity();
     int bi = -1;
-    ScanBlock(c, qa, &best, &bi, j);
+    ScanBlock(c, qa, &best, &bi, j, sb.data(), sj.data());
     q_nn[j] = Beyond(c, qa, best, bi, nullptr);
   }
   // Pass 2, per point p: the queries that read p are exactly those whose (clamped) cell lies
@@ -362,8 +365,8 @@ int PointGrid::NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, P
       for (c[0] = 0; c[0] < n_[0]; ++c[0], ++cell)
         for (int s = start_[cell]; s < start_[cell + 1]; ++s) {
           const double pa[3] = {xs_[s], ys_[s], zs_[s]};
-          if (sj_[s] >= 0 && Done(c, pa, 1, sb_[s])) {
-            p_nn[index_[s]] = static_cast<int>(sj_[s]);
+          if (sj[s] >= 0 && Done(c, pa, 1, sb[s])) {
+            p_nn[index_[s]] = static_cast<int>(sj[s]);
             continue;
           }
           if (fallback++ == 0) q_grid->Build(Q, m);

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "softbench/common/check.h"
-#include "softbench/tracking/kd_tree.h"
+#include "softbench/tracking/neighbour_index.h"
 
 namespace sb::tracking {
 
@@ -16,8 +16,8 @@ RestNormals EstimateRestNormals(const Points& p_u, int k, double probe_radius) {
   RestNormals out;
   out.n_u.resize(3, n);
   out.two_sided.assign(n, 0);
-  PointKdTree tree;
-  tree.Build(p_u);
+  NeighbourIndex tree;
+  tree.Build(p_u, -1, NeighbourIndex::kKNearest);
   std::vector<int> idx(k);
   std::vector<double> d2(k);
   for (int j = 0; j < n; ++j) {

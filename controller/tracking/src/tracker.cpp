@@ -170,7 +170,8 @@ int Tracker::CropAndIndex(const PointCloud& cloud_W, const Points& p, double mar
     }
     nd = kept;
   }
-  if (nd >= options_.min_cloud_points) cloud_tree_.Build(d_f_, nd);
+  // The structures are prepared where a query needs them (ICP: kNearest, correspondences: kMutual).
+  if (nd >= options_.min_cloud_points) cloud_tree_.Build(d_f_, nd, 0);
   return nd;
 }
 
@@ -208,6 +209,7 @@ std::string Tracker::RecoverStartOffset(const PointCloud& cloud_W, const Vec3& p
     if (CropAndIndex(cloud_W, p_work_, ro.crop_margin, grippers, view) < options_.min_cloud_points) break;
     const int nr = GatherVisible(p_work_, p_WC);
     if (nr < options_.min_matched_points) break;
+    cloud_tree_.Prepare(NeighbourIndex::kNearest);
     const IcpResult rec = AlignRigid(p_vis_, &n_vis_, nr, d_f_, cloud_tree_, ro.icp, Isometry3::Identity(), &icp_scratch_);
     if (!rec.ok) break;
     s_pass_ = s_work_;
@@ -306,6 +308,7 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
   bool skip_deformation = false;
   // 3. Rigid ICP of p_v to d_f, applied to s^c, p^c (and the rotations' warm start).
   if (options_.run_icp && (options_.icp_with_known_nodes || nk < 3)) {
+    cloud_tree_.Prepare(NeighbourIndex::kNearest);
     const IcpResult icp = AlignRigid(p_vis_, &n_vis_, nv, d_f_, cloud_tree_, options_.icp, Isometry3::Identity(), &icp_scratch_);
     r.icp_iterations = icp.iterations;
     r.icp_rmse = icp.rmse;
@@ -330,6 +333,7 @@ TrackResult Tracker::Track(const PointCloud& cloud_W, const Vec3& p_WC, std::spa
     // 4. Correspondences.
     const auto t3 = Clock::now();
     if (round > 0) model_.Embed(s_work_, &p_work_);
+    cloud_tree_.Prepare(NeighbourIndex::kMutual);
     const int na = FindCorrespondences(p_work_, visible_, d_f_, nd, cloud_tree_, options_.correspondences, &matched_,
                                        &targets_, &corr_scratch_);
     r.matched_points = na;

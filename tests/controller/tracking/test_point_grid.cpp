@@ -13,7 +13,7 @@
 
 #include "softbench/lattice/sparse_backend.h"
 #include "softbench/tracking/cloud_filter.h"
-#include "softbench/tracking/kd_tree.h"
+#include "softbench/tracking/neighbour_index.h"
 #include "softbench/tracking/point_grid.h"
 
 using namespace sb;
@@ -103,10 +103,10 @@ TEST_CASE("Point grid: radius limit, ties, empty sets and bad input", "[tracking
   CHECK_THROWS_WITH(g.Build(P, -1, -0.1), Catch::Contains("point_grid.cell"));
 }
 
-TEST_CASE("PointKdTree: grid Nearest and k-d tree KNearest agree with brute force", "[tracking][kdtree]") {
+TEST_CASE("NeighbourIndex: grid Nearest and k-d tree KNearest agree with brute force", "[tracking][kdtree]") {
   const Points P = Random(600, 21, Vec3(0.15, 0.1, 0.02));
-  PointKdTree t;
-  t.Build(P);
+  NeighbourIndex t;
+  t.Build(P, -1, NeighbourIndex::kNearest | NeighbourIndex::kKNearest);
   const Points Q = Random(100, 22, Vec3(0.2, 0.12, 0.05));
   int bad = 0;
   for (int q = 0; q < Q.cols(); ++q) {
@@ -121,7 +121,7 @@ TEST_CASE("PointKdTree: grid Nearest and k-d tree KNearest agree with brute forc
   }
   CHECK(bad == 0);
   // Rebuilt over fewer columns, KNearest must rebuild its tree too.
-  t.Build(P, 10);
+  t.Build(P, 10, NeighbourIndex::kKNearest);
   int idx[3];
   double dk[3];
   REQUIRE(t.KNearest(Q.col(0), 3, idx, dk) == 3);
@@ -285,7 +285,7 @@ Points TieQueries(const Points& P) {
 // Both directions of NearestMutual against brute force; counts mismatches. *fallback: its return.
 int MutualMismatches(const PointGrid& g, const Points& P, int n, const Points& Q, int m, int* fallback) {
   std::vector<int> q_nn(m + 3, -7), p_nn(n + 3, -7);
-  PointGrid scratch;
+  MutualScratch scratch;
   *fallback = g.NearestMutual(Q, m, q_nn.data(), p_nn.data(), &scratch);
   int bad = 0;
   double d2;
@@ -325,7 +325,8 @@ TEST_CASE("Point grid: Nearest equals brute force bit for bit, ties, far queries
   const Points V = Random(3000, 41, Vec3(0.1, 0.08, 0.05)), W = Random(2000, 42, Vec3(0.12, 0.1, 0.07));
   std::vector<int> ref_q, ref_p;
   for (GridKernel kernel : Kernels()) {
-    PointGrid g, scratch;
+    PointGrid g;
+    MutualScratch scratch;
     g.SetKernel(kernel);
     g.Build(V, -1, 0.0, 1.0);
     std::vector<int> q_nn(W.cols()), p_nn(V.cols());
@@ -383,7 +384,7 @@ TEST_CASE("Point grid: NearestMutual equals brute force both ways on adversarial
   g.Build(P);
   empty.Build(P, 0);
   std::vector<int> a(400, 5), b(260, 5);
-  PointGrid scratch;
+  MutualScratch scratch;
   g.NearestMutual(Q, 0, a.data(), b.data(), &scratch);
   CHECK(std::count(b.begin(), b.end(), -1) == 260);
   empty.NearestMutual(Q, -1, a.data(), nullptr, &scratch);
@@ -400,7 +401,7 @@ TEST_CASE("Point grid: NearestMutual negative controls (real ties, a wrong certi
   PointGrid g;
   g.Build(P);
   std::vector<int> q_nn(400), p_nn(260);
-  PointGrid scratch;
+  MutualScratch scratch;
   g.NearestMutual(Q, -1, q_nn.data(), p_nn.data(), &scratch);
   int ties = 0;
   for (int q = 0; q < 30; ++q) ties += (P.col(59 - q) - Q.col(q)).squaredNorm() == 0.0 && q_nn[q] == q;

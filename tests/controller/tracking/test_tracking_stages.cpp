@@ -6,7 +6,7 @@
 #include "object_fixtures.h"
 #include "softbench/tracking/cloud_filter.h"
 #include "softbench/tracking/correspondences.h"
-#include "softbench/tracking/kd_tree.h"
+#include "softbench/tracking/neighbour_index.h"
 #include "softbench/tracking/lattice_fit.h"
 #include "softbench/tracking/rigid_icp.h"
 #include "softbench/tracking/surface_normals.h"
@@ -31,7 +31,7 @@ Points RandomPoints(int n, uint32_t seed, double scale = 0.1) {
 TEST_CASE("k-d tree nearest neighbours equal brute force", "[tracking][kdtree]") {
   const Points P = RandomPoints(500, 1);
   const Points Q = RandomPoints(200, 2);
-  PointKdTree tree;
+  NeighbourIndex tree;
   tree.Build(P);
   int mismatches = 0;
   for (int q = 0; q < Q.cols(); ++q) {
@@ -182,7 +182,7 @@ TEST_CASE("Rigid ICP recovers a known motion with both metrics", "[tracking][icp
   X.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180, Vec3(0.2, 1, 0.3).normalized()).toRotationMatrix();
   X.translation() = Vec3(0.004, -0.003, 0.002);
   const Points dst = X * f.p_u;
-  PointKdTree tree;
+  NeighbourIndex tree;
   tree.Build(dst);
   for (IcpMetric metric : {IcpMetric::kPointToPoint, IcpMetric::kPointToPlane}) {
     IcpOptions o;
@@ -221,7 +221,7 @@ TEST_CASE("Rigid ICP: the point-to-point weight is inert on a flat sheet, not on
   for (const ObjectFixture& f : {sb::testing::Sheet(), sb::testing::Volume()}) {
     // Target: a denser sample of the same surface, moved (no point coincides with a source point).
     const Points dst = X * sb::testing::DenseSurface(f.name);
-    PointKdTree tree;
+    NeighbourIndex tree;
     tree.Build(dst);
     auto run = [&](double mu) {
       IcpOptions o;
@@ -251,8 +251,8 @@ TEST_CASE("Two-way correspondences follow the paper's averaging", "[tracking][co
   p << 0, 0.01, 0.02, 0, 0, 0, 0, 0, 0;
   Points d(3, 4);
   d << 0.001, 0.003, 0.012, 0.2, 0, 0, 0.001, 0, 0, 0, 0, 0;
-  PointKdTree tree;
-  tree.Build(d);
+  NeighbourIndex tree;
+  tree.Build(d, -1, NeighbourIndex::kMutual);
   CorrespondenceOptions o;
   o.max_distance = 0.005;
   std::vector<int> visible = {0, 1, 2}, matched;

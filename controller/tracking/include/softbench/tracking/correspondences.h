@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "softbench/common/geometry.h"
-#include "softbench/tracking/kd_tree.h"
+#include "softbench/tracking/neighbour_index.h"
 
 namespace sb::tracking {
 
@@ -28,8 +28,8 @@ struct CorrespondenceScratch {
   std::vector<int> cnt;  ///< per visible point: how many chose it
   std::vector<int> nn_d;  ///< per cloud point: its nearest visible point
   std::vector<int> nn_v;  ///< per visible point: its nearest cloud point
-  PointGrid pv_grid;      ///< over pv, built only for the cloud points NearestMutual cannot certify
-  int fallback = 0;       ///< last call: how many cloud points searched pv_grid
+  MutualScratch mutual;   ///< NearestMutual's work space (its grid over pv is built only for the cloud points it cannot certify)
+  int fallback = 0;       ///< last call: how many cloud points searched that grid
 };
 
 /// p: the object points p^c (3×n); visible: indices into p (p_v); d: the filtered cloud
@@ -37,7 +37,7 @@ struct CorrespondenceScratch {
 /// Outputs: matched (indices into p, size n_a) and targets (3×n_a, leading columns; resized
 /// only when too small). Returns n_a.
 int FindCorrespondences(const Points& p, const std::vector<int>& visible, const Points& d, int d_count,
-                        const PointKdTree& d_tree, const CorrespondenceOptions& options, std::vector<int>* matched,
+                        const NeighbourIndex& d_tree, const CorrespondenceOptions& options, std::vector<int>* matched,
                         Points* targets, CorrespondenceScratch* scratch);
 
 }  // namespace sb::tracking

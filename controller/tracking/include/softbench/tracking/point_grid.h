@@ -25,6 +25,8 @@ enum class GridKernel { kBest, kSse2, kAvx2 };
 /// Whether this CPU runs the AVX2 kernel.
 bool GridAvx2Available();
 
+struct MutualScratch;
+
 class PointGrid {
  public:
   PointGrid();
@@ -53,11 +55,11 @@ class PointGrid {
   ///   p_nn[i] = nearest column of Q to P.col(i)        (index into Q; Size() slots).
   /// The second direction comes from the first's reads (each point read by a query keeps its
   /// nearest query), certified per point by the same cube test a query ends with; only the
-  /// points no query came near enough to search `q_grid` (built over Q then; scratch, not
-  /// this grid). Returns how many points did. -1 entries when the other set is empty.
-  /// Queries must be finite (std::invalid_argument names the column). Not thread-safe
-  /// (scratch members).
-  int NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, PointGrid* q_grid) const;
+  /// points no query came near enough to search scratch->q_grid (built over Q then). Returns
+  /// how many points did. -1 entries when the other set is empty. Queries must be finite
+  /// (std::invalid_argument names the column). Writes only *scratch (the caller's, one per
+  /// thread), never this grid.
+  int NearestMutual(const Points& Q, int count, int* q_nn, int* p_nn, MutualScratch* scratch) const;
 
   static constexpr double kCellsPerPoint = 8.0;
 
@@ -81,7 +83,7 @@ class PointGrid {
   }
   static int Finish(int bi, double best, double* dist2);
   bool Done(const int* c, const double* qa, int k, double best) const;
-  void ScanBlock(const int* c, const double* qa, double* best, int* bi, int j) const;
+  void ScanBlock(const int* c, const double* qa, double* best, int* bi, int j, double* sb, double* sj) const;
   int Beyond(const int* c, const double* qa, double best, int bi, double* dist2) const;
 
   Vec3 origin_ = Vec3::Zero();
@@ -93,10 +95,15 @@ class PointGrid {
   std::vector<double> ids_;     // sorted -> column of P, as a double (for the vector kernels)
   std::vector<int> index_;      // sorted -> column of P
   std::vector<int> cell_of_;    // scratch: cell of each input point
-  mutable std::vector<double> sb_;  // NearestMutual scratch, per sorted point: nearest query's d²
-  mutable std::vector<double> sj_;  //   and its column (as a double)
   const char* kernel_name_ = "";
   ScanFn scan_scatter_ = nullptr;
+};
+
+/// The caller-owned work space of PointGrid::NearestMutual (reused across frames: no
+/// allocation once grown).
+struct MutualScratch {
+  PointGrid q_grid;            ///< over Q, built only for the points no query certified
+  std::vector<double> sb, sj;  ///< per sorted point: the nearest query's d² and its column (as a double)
 };
 
 }  // namespace sb::tracking

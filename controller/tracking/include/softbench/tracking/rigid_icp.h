@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "softbench/common/geometry.h"
-#include "softbench/tracking/kd_tree.h"
+#include "softbench/tracking/neighbour_index.h"
 
 namespace sb::tracking {
 
@@ -53,7 +53,7 @@ struct IcpScratch {
 
 /// Aligns `src` (3×n_s, first `count` columns; normals `src_n` required for point-to-plane)
 /// to the points `dst` indexed by `dst_tree` (built over dst), starting from X_init.
-IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Points& dst, const PointKdTree& dst_tree,
+IcpResult AlignRigid(const Points& src, const Points* src_n, int count, const Points& dst, const NeighbourIndex& dst_tree,
                      const IcpOptions& options, const Isometry3& X_init = Isometry3::Identity(),
                      IcpScratch* scratch = nullptr);
 

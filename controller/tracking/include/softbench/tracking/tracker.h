@@ -252,7 +252,7 @@ class Tracker {
   Points s_before_, s_pass_;  // recovery: s_work_ before the frame's passes / before this pass
   lattice::Rotations R_work_;
   std::vector<int> visible_, matched_, known_nodes_;
-  PointKdTree cloud_tree_;
+  NeighbourIndex cloud_tree_;
   IcpScratch icp_scratch_;
   CorrespondenceScratch corr_scratch_;
 };

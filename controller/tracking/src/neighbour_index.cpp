@@ -1,10 +1,8 @@
-#include "softbench/tracking/kd_tree.h"
+#include "softbench/tracking/neighbour_index.h"
 
 #include <nanoflann.hpp>
 
 #include <string>
-
-#include "softbench/common/check.h"
 
 namespace sb::tracking {
 namespace {
@@ -21,48 +19,51 @@ struct ColumnsAdaptor {
 
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, ColumnsAdaptor>, ColumnsAdaptor, 3, uint32_t>;
 
-// Leaf size 10–20 was the measured optimum (notes §2.2).
+// Leaf size 10–20 was the measured optimum.
 constexpr int kLeafSize = 12;
 
 }  // namespace
 
-struct PointKdTree::Impl {
+struct NeighbourIndex::Impl {
   ColumnsAdaptor data;
   std::unique_ptr<Tree> tree;
-  bool built = false;  // the k-d tree matches `data` (KNearest builds it on demand)
 };
 
-PointKdTree::PointKdTree() : impl_(std::make_unique<Impl>()) {}
-PointKdTree::~PointKdTree() = default;
-PointKdTree::PointKdTree(PointKdTree&&) noexcept = default;
-PointKdTree& PointKdTree::operator=(PointKdTree&&) noexcept = default;
+NeighbourIndex::NeighbourIndex() : impl_(std::make_unique<Impl>()) {}
+NeighbourIndex::~NeighbourIndex() = default;
+NeighbourIndex::NeighbourIndex(NeighbourIndex&&) noexcept = default;
+NeighbourIndex& NeighbourIndex::operator=(NeighbourIndex&&) noexcept = default;
 
-void PointKdTree::Build(const Points& P, int count) {
+void NeighbourIndex::Build(const Points& P, int count, unsigned queries) {
   const int n = count < 0 ? static_cast<int>(P.cols()) : count;
   SB_CHECK(n <= P.cols());
   impl_->data.P = &P;
   impl_->data.n = n;
-  impl_->built = false;
   size_ = n;
+  built_ = 0;
   for (int j = 0; j < n; ++j)
     if (!P.col(j).allFinite()) InvalidArgument("point_grid.points[" + std::to_string(j) + "]", "non-finite", "must be finite");
-  grid_built_ = mutual_built_ = false;
+  Prepare(queries);
 }
 
-void PointKdTree::BuildGrid(PointGrid* g, double cells_per_point) const {
-  g->Build(*impl_->data.P, size_, 0.0, cells_per_point);
-}
-
-int PointKdTree::KNearest(const Vec3& q, int k, int* idx, double* dist2) const {
-  if (size_ == 0 || k <= 0) return 0;
-  if (!impl_->built) {
+void NeighbourIndex::Prepare(unsigned queries) {
+  SB_CHECK(impl_->data.P != nullptr || queries == 0);
+  const unsigned todo = queries & ~built_;
+  if (todo & kNearest) grid_.Build(*impl_->data.P, size_, 0.0, PointGrid::kCellsPerPoint);
+  if (todo & kMutual) mutual_.Build(*impl_->data.P, size_, 0.0, kMutualCellsPerPoint);
+  if ((todo & kKNearest) && size_ > 0) {
     if (!impl_->tree)
       impl_->tree = std::make_unique<Tree>(3, impl_->data,
                                            nanoflann::KDTreeSingleIndexAdaptorParams(
                                                kLeafSize, nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex));
     impl_->tree->buildIndex();
-    impl_->built = true;
   }
+  built_ |= queries;
+}
+
+int NeighbourIndex::KNearest(const Vec3& q, int k, int* idx, double* dist2) const {
+  SB_CHECK(built_ & kKNearest);
+  if (size_ == 0 || k <= 0) return 0;
   static_assert(sizeof(int) == sizeof(uint32_t));
   nanoflann::KNNResultSet<double, uint32_t> rs(static_cast<uint32_t>(k));
   rs.init(reinterpret_cast<uint32_t*>(idx), dist2);
