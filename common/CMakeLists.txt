@@ -2,6 +2,7 @@ add_library(softbench_common
   src/check.cpp
   src/geometry.cpp
   src/camera.cpp
+  src/cpu_features.cpp
 )
 add_library(softbench::common ALIAS softbench_common)
 target_include_directories(softbench_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

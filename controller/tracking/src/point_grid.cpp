@@ -8,6 +8,7 @@
 #include <string>
 
 #include "softbench/common/check.h"
+#include "softbench/common/cpu_features.h"
 
 namespace sb::tracking {
 namespace {
@@ -135,7 +136,7 @@ const Kernels kSse2{"sse2", ScanSse2};
 const Kernels kAvx2{"avx2", ScanAvx2};
 
 const Kernels* KernelsFor(GridKernel k) {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
+  const bool avx2 = CpuHasAvx2();
   switch (k) {
     case GridKernel::kBest: return avx2 ? &kAvx2 : &kSse2;
     case GridKernel::kSse2: return &kSse2;
