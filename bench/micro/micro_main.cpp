@@ -2,7 +2,7 @@
 // 424×240 depth camera (perf.h): crop + voxel filter, rigid ICP, two-way correspondences, the
 // ARAP flip-flop, the whole tracker frame, every Jacobian variant, the control law and the
 // servo step. Prints thread-CPU and wall medians; never judges them (no thresholds).
-//   softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--servo-only] [--factorization NAME] [--kernels best|portable|avx2] [--smoke]
+//   softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--servo-only] [--factorization NAME] [--smoke]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,17 +28,16 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[a], "--tracking-only")) opt.jacobians.clear(), opt.servo = false;
     else if (!std::strcmp(argv[a], "--servo-only")) opt.tracking = false, opt.jacobians = {"exact", "exact_sp"};
     else if (!std::strcmp(argv[a], "--factorization") && a + 1 < argc) opt.factorization = argv[++a];
-    else if (!std::strcmp(argv[a], "--kernels") && a + 1 < argc) opt.kernels = argv[++a];
     else if (!std::strcmp(argv[a], "--smoke")) spec.object_points = 200, spec.lattice = {5, 4, 2}, opt.reps = 1, opt.reps_numeric = 1;
     else {
-      std::fprintf(stderr, "usage: softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--servo-only] [--factorization NAME] [--kernels best|portable|avx2] [--smoke]\n");
+      std::fprintf(stderr, "usage: softbench_micro [--points N] [--lattice NX NY NZ] [--grippers M] [--reps R] [--no-numeric] [--tracking-only] [--servo-only] [--factorization NAME] [--smoke]\n");
       return 2;
     }
   }
   try {
     const auto rows = sb::bench::RunStages(spec, opt);
-    std::printf("# softbench_micro: sheet %d pts, lattice %dx%dx%d, %d grippers, 424x240 depth, H_rr %s, kernels %s; medians of %d (numeric %d)\n",
-                spec.object_points, spec.lattice[0], spec.lattice[1], spec.lattice[2], spec.grippers, opt.factorization.c_str(), opt.kernels.c_str(),
+    std::printf("# softbench_micro: sheet %d pts, lattice %dx%dx%d, %d grippers, 424x240 depth, H_rr %s; medians of %d (numeric %d)\n",
+                spec.object_points, spec.lattice[0], spec.lattice[1], spec.lattice[2], spec.grippers, opt.factorization.c_str(),
                 opt.reps, opt.reps_numeric);
     std::printf("%-32s %12s %12s %6s  %s\n", "stage", "cpu_ms", "wall_ms", "reps", "note");
     bool finite = true;

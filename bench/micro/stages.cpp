@@ -13,7 +13,6 @@
 #include <stdexcept>
 
 #include "softbench/bench/perf.h"
-#include "softbench/common/check.h"
 #include "softbench/common/camera.h"
 #include "softbench/lattice/arap.h"
 #include "softbench/servo/jacobian.h"
@@ -302,9 +301,6 @@ void TimeServo(const Scene& sc, const StageOptions& o, std::vector<StageTiming>*
   in.X_WG = sc.X_eq;
   JacobianOptions jo;
   jo.exact.factorization = ExactFactorizationFromString(o.factorization, "perf.factorization");
-  if (o.kernels == "portable") jo.exact.kernels = DenseKernelSet::kPortable;
-  else if (o.kernels == "avx2") jo.exact.kernels = DenseKernelSet::kAvx2;
-  else if (o.kernels != "best") InvalidArgument("perf.kernels", o.kernels, "must be one of best, portable, avx2");
   for (const std::string& name : o.jacobians) {
     std::unique_ptr<JacobianProvider> J;
     if (name == "exact_sp") {

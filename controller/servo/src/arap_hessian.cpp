@@ -4,12 +4,35 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dense_kernels.h"
 #include "softbench/common/check.h"
 
 namespace sb::servo {
 
 namespace {
+
+// One node's term of H (Assemble): for ring positions a <= b < d,
+//   H(ring a, ring b) −= β_aᵀ T_b   and, for a != b, H(ring b, ring a) −= (β_aᵀ T_b)ᵀ,
+// with β_a, T_b 3×3 given by rows padded to 4 (row k of β_a at beta[12a + 4k], lane 3 zero;
+// T likewise). Block (a, b)'s entry (r, c) is v[bp[a·d + b] + c·stride[b] + r]. Plain C++: an
+// AVX2 version measured at most 1.08x faster on the whole servo step.
+void ArapNode(const double* beta, const double* T, int d, const int* bp, const int* stride, double* v) {
+  for (int b = 0; b < d; ++b) {
+    const double* tb = T + 12 * b;
+    for (int a = 0; a <= b; ++a) {
+      const double* ba = beta + 12 * a;
+      double blk[3][3];  // blk[r][c] = Σ_k β_a(k, r) T_b(k, c)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) blk[r][c] = ba[r] * tb[c] + ba[4 + r] * tb[4 + c] + ba[8 + r] * tb[8 + c];
+      double* base = v + bp[a * d + b];
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) base[c * stride[b] + r] -= blk[r][c];
+      if (a == b) continue;
+      double* mirror = v + bp[b * d + a];
+      for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) mirror[c * stride[a] + r] -= blk[c][r];
+    }
+  }
+}
 
 // K_i = (tr(P_i) I − P_i)⁻¹ with P_i = R_iᵀ F_i (symmetrised: it is symmetric at the exact
 // polar factor; rounding makes it slightly not).
@@ -69,7 +92,7 @@ Points ArapGradient(const lattice::LatticeModel& model, const Points& s, const l
 }
 
 ArapHessian::ArapHessian(const lattice::LatticeModel& model)
-    : model_(&model), kernels_(&detail::BestKernels()) {
+    : model_(&model) {
   const int nl = model.NumNodes();
   const auto& off = model.NeighbourOffsets();
   const auto& idx = model.NeighbourIndices();
@@ -136,7 +159,6 @@ ArapHessian::ArapHessian(const lattice::LatticeModel& model)
   stride_.assign(dmax, 0);
 }
 
-void ArapHessian::SetKernels(DenseKernelSet k) { kernels_ = detail::SelectKernels(k, "servo.arap_hessian.kernels"); }
 
 void ArapHessian::AssembleLaplacian() {
   const lattice::LatticeModel& model = *model_;
@@ -214,7 +236,7 @@ bool ArapHessian::Assemble(const Points& s, const lattice::Rotations& R) {
     }
     put(0, b0);
     // The node's term is symmetric: block (b, a) = block (a, b)ᵀ, so each pair is computed once.
-    kernels_->arap_node(beta_.data(), T_.data(), d, &block_pos_[ring_off_[i]], stride_.data(), v);
+    ArapNode(beta_.data(), T_.data(), d, &block_pos_[ring_off_[i]], stride_.data(), v);
   }
   const Eigen::Map<const Eigen::VectorXd> vals(v, H_.nonZeros());
   return ok && vals.allFinite();

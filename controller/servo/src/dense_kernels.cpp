@@ -5,10 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
-#include <string>
 
-#include "softbench/servo/kernels.h"
+#include "softbench/common/cpu_features.h"
 
 namespace sb::servo::detail {
 
@@ -16,97 +14,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// ---------------------------------------------------------------- portable (SSE2 baseline)
-
-bool PanelFactorPortable(double* a, int ld, int nrows, int k) {
-  for (int j = 0; j < k; ++j) {  // left-looking: column j gets all earlier columns, then is scaled
-    double* cj = a + static_cast<long>(j) * ld;
-    for (int p = 0; p < j; ++p) {
-      const double* cp = a + static_cast<long>(p) * ld;
-      const double l = cp[j];
-      for (int r = j; r < nrows; ++r) cj[r] -= cp[r] * l;
-    }
-    const double d = cj[j];
-    if (!(d > 0.0 && d < kInf)) return false;
-    const double s = std::sqrt(d), inv = 1.0 / s;
-    cj[j] = s;
-    for (int r = j + 1; r < nrows; ++r) cj[r] *= inv;
-  }
-  return true;
-}
-
-void UpdateScatterPortable(const double* a, int ld, int k, int h, int w, const int* pos, double* const* dst) {
-  for (int q = 0; q < w; ++q) {
-    double* d = dst[q];
-    for (int r = q; r < h; ++r) {
-      double s = 0.0;
-      for (int p = 0; p < k; ++p) s += a[r + static_cast<long>(p) * ld] * a[q + static_cast<long>(p) * ld];
-      d[pos[r]] -= s;
-    }
-  }
-}
-
-void SolveForwardPortable(const double* a, int ld, int k, int m, const int* rows, double* Y, double* Yp, int ldy) {
-  for (int j = 0; j < k; ++j) {
-    double* yj = Yp + static_cast<long>(j) * ldy;
-    const double* cj = a + static_cast<long>(j) * ld;
-    for (int c = 0; c < ldy; ++c) yj[c] /= cj[j];
-    for (int i = j + 1; i < k; ++i) {
-      double* yi = Yp + static_cast<long>(i) * ldy;
-      for (int c = 0; c < ldy; ++c) yi[c] -= cj[i] * yj[c];
-    }
-  }
-  for (int r = 0; r < m; ++r) {
-    double* y = Y + static_cast<long>(rows[r]) * ldy;
-    for (int p = 0; p < k; ++p) {
-      const double l = a[k + r + static_cast<long>(p) * ld];
-      const double* yp = Yp + static_cast<long>(p) * ldy;
-      for (int c = 0; c < ldy; ++c) y[c] -= l * yp[c];
-    }
-  }
-}
-
-void SolveBackwardPortable(const double* a, int ld, int k, int m, const int* rows, const double* Y, double* Yp,
-                           int ldy) {
-  for (int r = 0; r < m; ++r) {
-    const double* y = Y + static_cast<long>(rows[r]) * ldy;
-    for (int p = 0; p < k; ++p) {
-      const double l = a[k + r + static_cast<long>(p) * ld];
-      double* yp = Yp + static_cast<long>(p) * ldy;
-      for (int c = 0; c < ldy; ++c) yp[c] -= l * y[c];
-    }
-  }
-  for (int j = k - 1; j >= 0; --j) {
-    double* yj = Yp + static_cast<long>(j) * ldy;
-    const double* cj = a + static_cast<long>(j) * ld;
-    for (int i = j + 1; i < k; ++i) {
-      const double* yi = Yp + static_cast<long>(i) * ldy;
-      for (int c = 0; c < ldy; ++c) yj[c] -= cj[i] * yi[c];
-    }
-    for (int c = 0; c < ldy; ++c) yj[c] /= cj[j];
-  }
-}
-
-void ArapNodePortable(const double* beta, const double* T, int d, const int* bp, const int* stride, double* v) {
-  for (int b = 0; b < d; ++b) {
-    const double* tb = T + 12 * b;
-    for (int a = 0; a <= b; ++a) {
-      const double* ba = beta + 12 * a;
-      double blk[3][3];  // blk[r][c] = Σ_k β_a(k, r) T_b(k, c)
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) blk[r][c] = ba[r] * tb[c] + ba[4 + r] * tb[4 + c] + ba[8 + r] * tb[8 + c];
-      double* base = v + bp[a * d + b];
-      for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r) base[c * stride[b] + r] -= blk[r][c];
-      if (a == b) continue;
-      double* mirror = v + bp[b * d + a];
-      for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r) mirror[c * stride[a] + r] -= blk[c][r];
-    }
-  }
-}
-
-// ---------------------------------------------------------------- AVX2 + FMA
 #define SB_AVX2 __attribute__((target("avx2,fma")))
 #define SB_AVX2_INLINE __attribute__((target("avx2,fma"), always_inline)) inline
 
@@ -377,78 +284,14 @@ SB_AVX2 void SolveBackwardAvx2(const double* a, int ld, int k, int m, const int*
   }
 }
 
-SB_AVX2 void ArapNodeAvx2(const double* beta, const double* T, int d, const int* bp, const int* stride, double* v) {
-  const __m256i m3 = TailMask(3);  // a block column has 3 rows: never touch the 4th double
-  for (int b = 0; b < d; ++b) {
-    const double* tb = T + 12 * b;
-    const __m256d t0 = _mm256_loadu_pd(tb), t1 = _mm256_loadu_pd(tb + 4), t2 = _mm256_loadu_pd(tb + 8);
-    const long sb = stride[b];
-    for (int a = 0; a <= b; ++a) {
-      const double* ba = beta + 12 * a;
-      const __m256d b0 = _mm256_loadu_pd(ba), b1 = _mm256_loadu_pd(ba + 4), b2 = _mm256_loadu_pd(ba + 8);
-      // Column c of β_aᵀ T_b = Σ_k T_b(k, c) · (row k of β_a).
-      double* base = v + bp[a * d + b];
-#pragma GCC unroll 3
-      for (int c = 0; c < 3; ++c) {
-        __m256d col = _mm256_mul_pd(_mm256_broadcast_sd(tb + c), b0);
-        col = _mm256_fmadd_pd(_mm256_broadcast_sd(tb + 4 + c), b1, col);
-        col = _mm256_fmadd_pd(_mm256_broadcast_sd(tb + 8 + c), b2, col);
-        double* dst = base + c * sb;
-        _mm256_maskstore_pd(dst, m3, _mm256_sub_pd(_mm256_maskload_pd(dst, m3), col));
-      }
-      if (a == b) continue;
-      // Column c of the mirror (β_aᵀ T_b)ᵀ = T_bᵀ β_a = Σ_k β_a(k, c) · (row k of T_b).
-      double* mirror = v + bp[b * d + a];
-      const long sa = stride[a];
-#pragma GCC unroll 3
-      for (int c = 0; c < 3; ++c) {
-        __m256d col = _mm256_mul_pd(_mm256_broadcast_sd(ba + c), t0);
-        col = _mm256_fmadd_pd(_mm256_broadcast_sd(ba + 4 + c), t1, col);
-        col = _mm256_fmadd_pd(_mm256_broadcast_sd(ba + 8 + c), t2, col);
-        double* dst = mirror + c * sa;
-        _mm256_maskstore_pd(dst, m3, _mm256_sub_pd(_mm256_maskload_pd(dst, m3), col));
-      }
-    }
-  }
-}
-
 #undef SB_AVX2
 #undef SB_AVX2_INLINE
 
-const DenseKernels kPortable{"portable",           PanelFactorPortable,   UpdateScatterPortable,
-                             SolveForwardPortable, SolveBackwardPortable, ArapNodePortable};
-const DenseKernels kAvx2{"avx2", PanelFactorAvx2, UpdateScatterAvx2, SolveForwardAvx2, SolveBackwardAvx2, ArapNodeAvx2};
-
 }  // namespace
 
-const DenseKernels& PortableKernels() { return kPortable; }
-
 const DenseKernels* Avx2Kernels() {
-  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return ok ? &kAvx2 : nullptr;
-}
-
-const DenseKernels& BestKernels() {
-  const DenseKernels* k = Avx2Kernels();
-  return k != nullptr ? *k : kPortable;
-}
-
-const DenseKernels* SelectKernels(DenseKernelSet k, const char* field) {
-  switch (k) {
-    case DenseKernelSet::kBest: return &BestKernels();
-    case DenseKernelSet::kPortable: return &kPortable;
-    case DenseKernelSet::kAvx2:
-      if (Avx2Kernels() == nullptr) throw std::invalid_argument(std::string(field) + " = avx2: this CPU lacks AVX2/FMA");
-      return Avx2Kernels();
-  }
-  throw std::invalid_argument(std::string(field) + " = " + std::to_string(static_cast<int>(k)) +
-                              ": must be best, portable or avx2");
+  static const DenseKernels k{PanelFactorAvx2, UpdateScatterAvx2, SolveForwardAvx2, SolveBackwardAvx2};
+  return CpuHasAvx2Fma() ? &k : nullptr;
 }
 
 }  // namespace sb::servo::detail
-
-namespace sb::servo {
-
-bool Avx2KernelsAvailable() { return detail::Avx2Kernels() != nullptr; }
-
-}  // namespace sb::servo

@@ -5,7 +5,6 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
-#include <utility>
 
 #include "softbench/common/check.h"
 #include "softbench/servo/supernodal_cholesky.h"
@@ -82,8 +81,6 @@ class SimplicialLdlt final : public HrrFactorization {
 template <class Llt>
 class WithFallback final : public HrrFactorization {
  public:
-  WithFallback() = default;
-  explicit WithFallback(Llt llt) : llt_(std::move(llt)) {}
   void Analyze(const Sparse& A) override { llt_.Analyze(A); }
   bool Factor(const Sparse& A) override {
     use_ldlt_ = !llt_.Factor(A);
@@ -173,14 +170,12 @@ void ValidateExactFactorization(ExactFactorization f, const std::string& field) 
   if (std::string(ToString(f)) == "?") InvalidArgument(field, static_cast<int>(f), kChoices);
 }
 
-std::unique_ptr<HrrFactorization> MakeHrrFactorization(ExactFactorization f, DenseKernelSet kernels) {
+std::unique_ptr<HrrFactorization> MakeHrrFactorization(ExactFactorization f) {
   ValidateExactFactorization(f, "jacobian.exact.factorization");
   switch (f) {
-    case ExactFactorization::kSupernodal: {
-      Supernodal llt;
-      llt.c.SetKernels(kernels);
-      return std::make_unique<WithFallback<Supernodal>>(std::move(llt));
-    }
+    case ExactFactorization::kSupernodal:
+      if (!SupernodalCholesky::Available()) return std::make_unique<SimplicialLdlt>();
+      return std::make_unique<WithFallback<Supernodal>>();
     case ExactFactorization::kSimplicial: return std::make_unique<SimplicialLdlt>();
     case ExactFactorization::kSimplicialLlt: return std::make_unique<WithFallback<SimplicialLlt>>();
     case ExactFactorization::kCholmodSupernodal: return std::make_unique<WithFallback<CholmodSupernodal>>();

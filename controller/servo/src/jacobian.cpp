@@ -41,7 +41,6 @@ void ExactJacobianOptions::Validate(const std::string& prefix) const {
   if (solver != ExactSolver::kDirect && solver != ExactSolver::kRefine)
     InvalidArgument(prefix + ".solver", static_cast<int>(solver), "must be direct or refine");
   ValidateExactFactorization(factorization, prefix + ".factorization");
-  detail::SelectKernels(kernels, (prefix + ".kernels").c_str());  // throws for an unknown or unavailable set
   if (!(tolerance > 0.0 && tolerance <= 1e-3))
     InvalidArgument(prefix + ".tolerance", tolerance, "must be in (0, 1e-3]");
   if (max_refinements < 1) InvalidArgument(prefix + ".max_refinements", max_refinements, "must be >= 1");

@@ -44,8 +44,7 @@ RowMajorMatrix SymProduct(const Eigen::SparseMatrix<double>& A, const RowMajorMa
 class HessianJacobian final : public JacobianProvider {
  public:
   HessianJacobian(const lattice::LatticeModel& model, const NodePartition& p, ExactJacobianOptions o)
-      : model_(&model), p_(p), opt_(o), hess_(model), fact_(MakeHrrFactorization(o.factorization, o.kernels)) {
-    hess_.SetKernels(o.kernels);
+      : model_(&model), p_(p), opt_(o), hess_(model), fact_(MakeHrrFactorization(o.factorization)) {
     const int nl = model.NumNodes();
     std::vector<int> rslot(nl, -1), gslot(nl, -1);
     int nr = 0;

@@ -17,11 +17,9 @@ int LocalRow(const std::vector<int>& rows, int global) {
 
 }  // namespace
 
-SupernodalCholesky::SupernodalCholesky() : kernels_(&detail::BestKernels()) {}
+SupernodalCholesky::SupernodalCholesky() : kernels_(detail::Avx2Kernels()) {}
 
-const char* SupernodalCholesky::KernelName() const { return kernels_->name; }
-
-void SupernodalCholesky::SetKernels(DenseKernelSet k) { kernels_ = detail::SelectKernels(k, "servo.cholesky.kernels"); }
+bool SupernodalCholesky::Available() { return detail::Avx2Kernels() != nullptr; }
 
 void SupernodalCholesky::Analyze(const Eigen::SparseMatrix<double>& A, int relax) {
   const int n = static_cast<int>(A.rows());
@@ -139,6 +137,7 @@ long SupernodalCholesky::PanelEntries() const {
 
 bool SupernodalCholesky::Factor(const Eigen::SparseMatrix<double>& A) {
   SB_CHECK(n_ > 0 && A.rows() == n_ && A.cols() == n_);
+  if (kernels_ == nullptr) return false;  // no AVX2+FMA: the caller's fall-back factors A
   for (Panel& P : panels_) P.L.setZero();
   const double* v = A.valuePtr();
   for (size_t k = 0; k < a_src_.size(); ++k) {
@@ -164,7 +163,7 @@ bool SupernodalCholesky::Factor(const Eigen::SparseMatrix<double>& A) {
 }
 
 SupernodalCholesky::RowMajorMatrix SupernodalCholesky::Solve(const RowMajorMatrix& B) const {
-  SB_CHECK(n_ > 0 && B.rows() == n_);
+  SB_CHECK(n_ > 0 && B.rows() == n_ && kernels_ != nullptr);
   const int nrhs = static_cast<int>(B.cols());
   // Row-major work copy with the row length padded to a multiple of 4 (zero columns), so the
   // kernels need no tail handling.

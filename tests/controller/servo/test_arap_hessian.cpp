@@ -106,22 +106,3 @@ TEST_CASE("ARAP Hessian: symmetric and equal to finite differences of the gradie
     }
   }
 }
-
-TEST_CASE("ARAP Hessian: AVX2 and portable node kernels assemble the same H", "[arap_hessian]") {
-  const LatticeModel m = MakeLattice(Shape::kSheet);
-  const Equilibrium eq = MakeEquilibrium(m, MakeGrippers(m), Deform::kTwisted);
-  ArapHessian ref(m);
-  ref.SetKernels(DenseKernelSet::kPortable);
-  REQUIRE(ref.Assemble(eq.s, eq.R));
-  const Eigen::SparseMatrix<double> H0 = ref.H();
-  CHECK(H0.norm() > 0.0);
-  CHECK_THROWS_AS(ref.SetKernels(static_cast<DenseKernelSet>(5)), std::invalid_argument);
-  if (!Avx2KernelsAvailable()) return;
-  ArapHessian avx(m);
-  avx.SetKernels(DenseKernelSet::kAvx2);
-  REQUIRE(avx.Assemble(eq.s, eq.R));
-  CHECK((avx.H() - H0).norm() < 1e-13 * H0.norm());
-  // Negative control: another shape gives another H (the comparison is not vacuous).
-  REQUIRE(avx.Assemble(MakeEquilibrium(m, MakeGrippers(m), Deform::kBent).s, eq.R));
-  CHECK((avx.H() - H0).norm() > 1e-3 * H0.norm());
-}

@@ -68,6 +68,7 @@ double Rel(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) { return (A - B).
 }  // namespace
 
 TEST_CASE("supernodal Cholesky solves H_rr like dense LLT (rope, sheet, volume; any panel split)") {
+  if (!SupernodalCholesky::Available()) return;  // no AVX2+FMA: Factor is always false (checked below)
   for (Shape shape : {Shape::kRope, Shape::kSheet, Shape::kVolume}) {
     const Blocks b = EquilibriumBlocks(shape);
     const Eigen::MatrixXd dense(b.H_rr);
@@ -91,6 +92,7 @@ TEST_CASE("supernodal Cholesky solves H_rr like dense LLT (rope, sheet, volume; 
 }
 
 TEST_CASE("supernodal Cholesky: refactoring new values reuses the analysis; results are deterministic") {
+  if (!SupernodalCholesky::Available()) return;  // no AVX2+FMA: Factor is always false (checked below)
   Blocks b = EquilibriumBlocks(Shape::kSheet);
   SupernodalCholesky chol;
   chol.Analyze(b.H_rr);
@@ -110,6 +112,7 @@ TEST_CASE("supernodal Cholesky: refactoring new values reuses the analysis; resu
 }
 
 TEST_CASE("supernodal Cholesky: tiny and block-diagonal matrices") {
+  if (!SupernodalCholesky::Available()) return;  // no AVX2+FMA: Factor is always false (checked below)
   // One 3×3 block.
   Eigen::Matrix3d A3;
   A3 << 4, 1, 0.5, 1, 3, 0.2, 0.5, 0.2, 2;
@@ -137,6 +140,7 @@ TEST_CASE("supernodal Cholesky: tiny and block-diagonal matrices") {
 }
 
 TEST_CASE("supernodal Cholesky refuses non-positive-definite and non-finite matrices") {
+  if (!SupernodalCholesky::Available()) return;  // no AVX2+FMA: Factor is always false (checked below)
   const Blocks b = EquilibriumBlocks(Shape::kRope);
   SupernodalCholesky chol;
   chol.Analyze(b.H_rr);
@@ -211,7 +215,7 @@ TEST_CASE("exact Jacobian falls back to LDLT where H_rr is indefinite, and still
   auto J2 = MakeExactJacobian(m, p, o);
   REQUIRE(J2->Compute(in2).status == JacobianStatus::kOk);
   REQUIRE(GetExactSolveStats(*J2, &st));
-  CHECK(std::string(st.factorization) == "supernodal_llt");
+  CHECK(std::string(st.factorization) == (SupernodalCholesky::Available() ? "supernodal_llt" : "simplicial_ldlt"));
 }
 
 TEST_CASE("exact Jacobian: every factorisation backend agrees with the supernodal one; option parsing") {
@@ -260,13 +264,6 @@ TEST_CASE("exact Jacobian: every factorisation backend agrees with the supernoda
 
 namespace {
 
-// The kernel sets this CPU can run (portable always; AVX2+FMA where available).
-std::vector<DenseKernelSet> KernelSets() {
-  std::vector<DenseKernelSet> k{DenseKernelSet::kPortable};
-  if (Avx2KernelsAvailable()) k.push_back(DenseKernelSet::kAvx2);
-  return k;
-}
-
 // Random SPD matrix with a banded node pattern (bandwidth `band` nodes): sizes that are not
 // multiples of the kernels' 4- and 8-wide tiles.
 Eigen::SparseMatrix<double> BandedSpd(int nodes, int band, unsigned seed) {
@@ -283,10 +280,14 @@ Eigen::SparseMatrix<double> BandedSpd(int nodes, int band, unsigned seed) {
 
 }  // namespace
 
-TEST_CASE("supernodal Cholesky: AVX2 and portable kernels both solve like dense LLT (odd sizes, 1-48 RHS)") {
-  const auto sets = KernelSets();
-  CHECK_THROWS_AS(SupernodalCholesky().SetKernels(static_cast<DenseKernelSet>(9)), std::invalid_argument);
-  CHECK(std::string(SupernodalCholesky().KernelName()) == (Avx2KernelsAvailable() ? "avx2" : "portable"));
+TEST_CASE("supernodal Cholesky: solves like dense LLT (odd sizes, 1-48 RHS)") {
+  if (!SupernodalCholesky::Available()) {
+    WARN("no AVX2+FMA on this CPU: the supernodal factorisation runs only with them");
+    SupernodalCholesky chol;
+    chol.Analyze(BandedSpd(4, 1, 1));
+    CHECK_FALSE(chol.Factor(BandedSpd(4, 1, 1)));
+    return;
+  }
   std::vector<std::pair<std::string, Eigen::SparseMatrix<double>>> mats;
   for (Shape shape : {Shape::kRope, Shape::kSheet, Shape::kVolume}) mats.emplace_back(Name(shape), EquilibriumBlocks(shape).H_rr);
   mats.emplace_back("banded 17x2", BandedSpd(17, 2, 1));
@@ -300,27 +301,21 @@ TEST_CASE("supernodal Cholesky: AVX2 and portable kernels both solve like dense 
         CAPTURE(name, relax, nrhs);
         const Eigen::MatrixXd B = Eigen::MatrixXd::Random(A.rows(), nrhs);
         const Eigen::MatrixXd X_ref = llt.solve(B);
-        std::vector<RowMajor> X;
-        for (DenseKernelSet k : sets) {
-          SupernodalCholesky chol;
-          chol.SetKernels(k);
-          chol.Analyze(A, relax);
-          REQUIRE(chol.Factor(A));
-          X.push_back(chol.Solve(RowMajor(B)));
-          CHECK(Rel(X.back(), X_ref) < 1e-10);
-          CHECK((dense * Eigen::MatrixXd(X.back()) - B).norm() / B.norm() < 1e-10);
-        }
-        if (X.size() == 2) CHECK(Rel(X[0], X[1]) < 1e-11);  // the two sets differ by rounding only
+        SupernodalCholesky chol;
+        chol.Analyze(A, relax);
+        REQUIRE(chol.Factor(A));
+        const RowMajor X = chol.Solve(RowMajor(B));
+        CHECK(Rel(X, X_ref) < 1e-10);
+        CHECK((dense * Eigen::MatrixXd(X) - B).norm() / B.norm() < 1e-10);
       }
   }
 }
 
-TEST_CASE("supernodal Cholesky: every kernel set refuses an indefinite matrix (negative control)") {
+TEST_CASE("supernodal Cholesky: refuses an indefinite matrix (negative control)") {
   Eigen::SparseMatrix<double> A = BandedSpd(13, 3, 3);
-  for (DenseKernelSet k : KernelSets()) {
+  if (!SupernodalCholesky::Available()) return;  // no AVX2+FMA: Factor is always false (checked below)
+  {
     SupernodalCholesky chol;
-    chol.SetKernels(k);
-    CAPTURE(chol.KernelName());
     chol.Analyze(A);
     REQUIRE(chol.Factor(A));
     Eigen::SparseMatrix<double> bad = A;

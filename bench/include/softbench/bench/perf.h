@@ -62,7 +62,6 @@ struct StageOptions {
   bool servo = true;         ///< control (the control law alone) and servo_step (exact J_sp + control)
   /// Factorisation of H_rr in exact, exact_sp and servo_step (ToString(ExactFactorization)).
   std::string factorization = "supernodal";
-  std::string kernels = "best";  ///< dense kernels of the exact Jacobian: best, portable, avx2
 };
 
 /// Builds the scene and times the stages. Throws std::invalid_argument for a bad spec and

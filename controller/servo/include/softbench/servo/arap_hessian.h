@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "softbench/lattice/arap.h"
-#include "softbench/servo/kernels.h"
 
 namespace sb::servo {
 
@@ -37,8 +36,6 @@ class ArapHessian {
   bool Assemble(const Points& s, const lattice::Rotations& R);
   /// Same pattern, rotations frozen: H = L ⊗ I.
   void AssembleLaplacian();
-  /// The kernel of the node terms (AVX2+FMA where available by default; tests compare sets).
-  void SetKernels(DenseKernelSet k);
   const Eigen::SparseMatrix<double>& H() const { return H_; }
 
  private:
@@ -52,7 +49,6 @@ class ArapHessian {
   std::vector<int> col_len_;  // per node: number of rows (3 × two-ring size) in its columns.
   std::vector<int> diag_pos_;  // per node: value index of the diagonal block's (0,0).
   std::vector<double> lap_;  // the values of L ⊗ I on the pattern (copied, not re-summed, per frame)
-  const detail::DenseKernels* kernels_;
   std::vector<double> beta_, T_;  // per-node workspace: rows of β_a and T_b padded to 4
   std::vector<int> stride_;
 };

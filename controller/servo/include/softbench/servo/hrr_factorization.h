@@ -12,12 +12,11 @@
 #include <memory>
 #include <string>
 
-#include "softbench/servo/kernels.h"
-
 namespace sb::servo {
 
 /// How H_rr is factored (controller/servo/README.md has the measurement behind the default):
-///   kSupernodal        hand-written supernodal LLᵀ with AVX2 dense kernels (supernodal_cholesky.h)
+///   kSupernodal        hand-written supernodal LLᵀ with AVX2+FMA dense kernels (supernodal_cholesky.h);
+///                      on a CPU without them, Eigen SimplicialLDLT (as kSimplicial)
 ///   kSimplicial        Eigen SimplicialLDLT, node-graph AMD (BlockAmdOrdering<3>)
 ///   kSimplicialLlt     Eigen SimplicialLLT, node-graph AMD
 ///   kCholmodSupernodal CHOLMOD supernodal LLᵀ (Eigen::CholmodSupernodalLLT, CHOLMOD's ordering)
@@ -45,8 +44,6 @@ class HrrFactorization {
   virtual const char* LastFactorization() const = 0;
 };
 
-/// `kernels`: the dense kernel set of kSupernodal (ignored by the library backends).
-std::unique_ptr<HrrFactorization> MakeHrrFactorization(ExactFactorization f,
-                                                       DenseKernelSet kernels = DenseKernelSet::kBest);
+std::unique_ptr<HrrFactorization> MakeHrrFactorization(ExactFactorization f);
 
 }  // namespace sb::servo

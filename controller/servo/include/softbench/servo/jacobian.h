@@ -86,9 +86,6 @@ struct ExactJacobianOptions {
   bool compute_jsg = true;
   ExactSolver solver = ExactSolver::kDirect;
   ExactFactorization factorization = ExactFactorization::kSupernodal;
-  /// Dense kernels of the ARAP Hessian assembly and of kSupernodal (kernels.h); kBest picks
-  /// AVX2+FMA where the CPU has them. The sets differ only in rounding (~1e-16 relative).
-  DenseKernelSet kernels = DenseKernelSet::kBest;
   /// kRefine: stop when ‖ΔX‖_F ≤ tolerance·‖X‖_F (the remaining error is then ≈ ρ·tolerance,
   /// ρ < 1 the contraction of the stale factorisation). In (0, 1e-3].
   double tolerance = 1e-10;

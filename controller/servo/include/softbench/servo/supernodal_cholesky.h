@@ -7,30 +7,33 @@
 /// gathers; here consecutive columns share their row structure (3×3 node blocks, chains of
 /// nodes with the same two-ring), so the factor is a few dozen dense panels. Factoring them
 /// with dense kernels (in-place LLᵀ of the panel, then a rank-k update subtracted into the
-/// later panels) was measured 3–7× faster on the rope, sheet and volume H_rr with Eigen's
-/// kernels, and the hand-written AVX2 kernels are ~2.8× faster again on the 8×8×3 sheet
-/// (controller/servo/README.md).
+/// later panels). With the hand-written AVX2+FMA kernels the whole servo step is 2.5–4× faster
+/// than with the best library factorisation (Eigen Simplicial*, CHOLMOD supernodal, dense LLT)
+/// on the 8×8×3, 15×3×3, 8×4×4 and 12×12×4 lattices (controller/servo/README.md).
 ///
 /// Ordering: AMD on the graph of `block`×`block` node blocks (each node's axes consecutive).
 /// Supernodes: maximal runs of columns j−1 → j with j the elimination-tree parent of j−1
 /// (so every update has a place in its target panel), merged while the explicit zeros they
 /// add stay ≤ `relax` per column.
 ///
-/// Dense kernels: hand-written on raw column-major panels (src/dense_kernels.h), AVX2+FMA when
-/// the CPU has them (run-time dispatch; the build stays SSE2), else portable C++. The update of a
-/// later panel is computed tile by tile and subtracted straight into it (no update buffer).
+/// Dense kernels: hand-written AVX2+FMA on raw column-major panels (src/dense_kernels.h; the
+/// build stays SSE2, the kernels run where CpuHasAvx2Fma()). Without AVX2+FMA, Factor returns
+/// false and the caller falls back to a library factorisation (hrr_factorization.h). The update
+/// of a later panel is computed tile by tile and subtracted straight into it (no update buffer).
 ///
-/// Deterministic: the same pattern, values and kernel set give bit-identical factors (no
-/// threads). The AVX2 and portable sets round differently (FMA), by ~1e-16 relative.
+/// Deterministic: the same pattern and values give bit-identical factors (no threads).
 #include <Eigen/Core>
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCore>
 #include <vector>
 
 #include "softbench/common/check.h"
-#include "softbench/servo/kernels.h"
 
 namespace sb::servo {
+
+namespace detail {
+struct DenseKernels;
+}  // namespace detail
 
 
 /// Fill-reducing ordering on the node graph: AMD over one vertex per block×block block,
@@ -64,7 +67,9 @@ class SupernodalCholesky {
  public:
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-  SupernodalCholesky();  // kernels: DenseKernelSet::kBest
+  SupernodalCholesky();
+  /// Whether this CPU runs the factorisation (AVX2+FMA); else Factor always returns false.
+  static bool Available();
 
   /// Symbolic analysis. A: square, n divisible by 3 (node blocks), symmetric pattern with at
   /// least its lower triangle (r >= c) stored (the upper one may be stored too; it is ignored).
@@ -72,16 +77,10 @@ class SupernodalCholesky {
   void Analyze(const Eigen::SparseMatrix<double>& A, int relax = 8);
   /// Numeric factorisation of A, which must have the analysed pattern (only the lower
   /// triangle's values are read). false (factors invalid) if A is not numerically positive
-  /// definite or not finite.
+  /// definite or not finite, or the CPU lacks AVX2+FMA (Available()).
   bool Factor(const Eigen::SparseMatrix<double>& A);
   /// X = A⁻¹ B for all columns of B at once. Precondition: the last Factor() returned true.
   RowMajorMatrix Solve(const RowMajorMatrix& B) const;
-
-  /// Selects the dense kernels (tests compare the sets). kAvx2 on a CPU without AVX2/FMA
-  /// throws std::invalid_argument.
-  void SetKernels(DenseKernelSet k);
-  /// "avx2" or "portable".
-  const char* KernelName() const;
 
   bool Analyzed() const { return n_ > 0; }
   int Size() const { return n_; }
@@ -110,7 +109,7 @@ class SupernodalCholesky {
   std::vector<int> a_src_;              // value index in A (lower triangle entries)
   std::vector<std::pair<int, int>> a_dst_;  // (panel, offset in its L)
   std::vector<double*> dst_;  // workspace: target column pointers of one update, sized in Analyze()
-  const detail::DenseKernels* kernels_;
+  const detail::DenseKernels* kernels_;  // nullptr without AVX2+FMA
 };
 
 }  // namespace sb::servo
