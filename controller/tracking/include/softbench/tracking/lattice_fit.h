@@ -22,28 +22,26 @@
 
 #include "softbench/lattice/arap.h"
 #include "softbench/lattice/lattice.h"
+#include "softbench/lattice/sparse_backend.h"
+#include "softbench/tracking/anderson.h"
 
 namespace sb::tracking {
 
 enum class TrackingSystem { kPaper, kSymmetric };
 
-enum class SparseBackend {
-  kAuto,         ///< the measured fastest for the system: kEigenLdlt (symmetric), kKlu (paper)
-  kEigenLdlt,    ///< Eigen::SimplicialLDLT (symmetric only)
-  kCholmod,      ///< SuiteSparse CHOLMOD simplicial LDLᵀ via Eigen::CholmodSimplicialLDLT (symmetric only)
-  kEigenLu,      ///< Eigen::SparseLU, COLAMD ordering
-  kKlu,          ///< SuiteSparse KLU
-  kUmfpack,      ///< SuiteSparse UMFPACK
-};
+// The sparse solvers live with the lattice (sparse_backend.h); the fit's `backend` names one.
+using lattice::ParseSparseBackend;
+using lattice::SparseBackend;
+using lattice::SparseSolver;
+using lattice::ToString;
+
 const char* ToString(TrackingSystem s);
-const char* ToString(SparseBackend b);
-/// Parses "paper" / "symmetric", and "auto", "eigen_ldlt", "cholmod", "eigen_lu", "klu",
-/// "umfpack"; throws std::invalid_argument naming `field` otherwise.
+/// Parses "paper" / "symmetric"; throws std::invalid_argument naming `field` otherwise.
 TrackingSystem ParseTrackingSystem(const std::string& name, const std::string& field = "fit.system");
-SparseBackend ParseSparseBackend(const std::string& name, const std::string& field = "fit.backend");
 
 struct LatticeFitOptions {
   TrackingSystem system = TrackingSystem::kSymmetric;
+  /// kAuto: the measured fastest for the system, kEigenLdlt (symmetric) or kKlu (paper).
   SparseBackend backend = SparseBackend::kAuto;
   /// Γ at nodes of tets holding matched points [-] (paper: 0.1, the default). 0.1 weakens the
   /// ARAP prior exactly where the nearest-neighbour targets pull, so their tangential bias (a
@@ -109,8 +107,6 @@ struct LatticeFitResult {
   double iterate_ms = 0.0;   ///< all flip-flop iterations [ms]
 };
 
-class SparseSolver;  // private backend interface (src/sparse_backend.h)
-
 class LatticeFitter {
  public:
   /// Throws std::invalid_argument for bad options (incl. a Cholesky backend with kPaper).
@@ -165,8 +161,8 @@ class LatticeFitter {
   Points scat_re_;              // per CSR edge e = (i, j): rest_edge_ of the reverse edge (j, i)
   Points scat_gre_;             // per call: γ_i scat_re_ (symmetric) or scat_re_ (paper)
   Points nb_, own_;             // per node j: Σ_i R_i scat_gre_(i→j), and R_j rest_edge_sum_ (see Rotations)
-  Eigen::MatrixXd aa_dg_, aa_df_;  // Anderson history: differences of g(s) and of f = g(s) − s
-  Eigen::VectorXd aa_g_, aa_f_;    // the last g(s) and f, free nodes flattened (x, y, z per node)
+  AndersonAcceleration anderson_;
+  Eigen::VectorXd aa_g_, aa_f_, aa_x_;  // g(s), f = g(s) − s and the extrapolated s, free nodes flattened (x, y, z per node)
   std::vector<double> rest_sq_;  // per node: Σ_j (w_ij / 2) ‖s^u_i − s^u_j‖²
   Eigen::MatrixXd rhs_, x_, rhs_known_;
 };
