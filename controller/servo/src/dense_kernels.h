@@ -1,7 +1,7 @@
 #pragma once
 // Dense kernels of SupernodalCholesky on raw column-major panels (double*, leading dimension
 // ld) and row-major right-hand sides: AVX2+FMA, compiled with __attribute__((target("avx2,fma")))
-// in dense_kernels.cpp only and run only where CpuHasAvx2Fma() (common/cpu_features.h). Why not
+// in dense_kernels.cpp only and run only where CpuHasAvx2Fma() (softbench/common/cpu_features.h). Why not
 // -march: Debian's Bullet/PCL are SSE2 builds and Eigen types compiled for other vector ABIs
 // must not meet them (mixed Eigen alignment ABIs crash), so no Eigen type enters these
 // functions. Deterministic (fixed loop order, no threads). Without AVX2+FMA there is no
