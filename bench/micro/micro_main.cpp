@@ -13,18 +13,22 @@
 #include <string>
 
 #include "softbench/bench/perf.h"
+#include "softbench/controller/jacobian_variants.h"
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   sb::bench::StageSceneSpec spec;  // the paper's sheet: 8×8×3, ~1000 points, 2 grippers
   sb::bench::StageOptions opt;
+  auto numeric = [](const std::string& s) {
+    return sb::servo::JacobianHas(sb::bench::StageJacobianVariant(s), sb::servo::kNumericSolve);
+  };
   for (int a = 1; a < argc; ++a) {
     auto next = [&] { return a + 1 < argc ? std::atoi(argv[++a]) : -1; };
     if (!std::strcmp(argv[a], "--points")) spec.object_points = next();
     else if (!std::strcmp(argv[a], "--lattice")) for (int k = 0; k < 3; ++k) spec.lattice[k] = next();
     else if (!std::strcmp(argv[a], "--grippers")) spec.grippers = next();
     else if (!std::strcmp(argv[a], "--reps")) opt.reps = next(), opt.reps_numeric = std::max(1, opt.reps / 10);
-    else if (!std::strcmp(argv[a], "--no-numeric")) std::erase_if(opt.jacobians, [](const std::string& s) { return s.rfind("numeric", 0) == 0; });
+    else if (!std::strcmp(argv[a], "--no-numeric")) std::erase_if(opt.jacobians, numeric);
     else if (!std::strcmp(argv[a], "--tracking-only")) opt.jacobians.clear(), opt.servo = false;
     else if (!std::strcmp(argv[a], "--servo-only")) opt.tracking = false, opt.jacobians = {"exact", "exact_sp"};
     else if (!std::strcmp(argv[a], "--smoke")) spec.object_points = 200, spec.lattice = {5, 4, 2}, opt.reps = 1, opt.reps_numeric = 1;

@@ -309,7 +309,7 @@ void TimeServo(const Scene& sc, const StageOptions& o, std::vector<StageTiming>*
     } else {
       J = MakeJacobian(name, sc.model, p);
     }
-    const bool numeric = name.rfind("numeric", 0) == 0;
+    const bool numeric = servo::JacobianHas(StageJacobianVariant(name), servo::kNumericSolve);
     JacobianResult r;
     const Timing t = Measure(numeric ? o.reps_numeric : o.reps, [&] { r = J->Compute(in); }, {}, numeric ? 0 : 1);
     out->push_back({"jacobian_" + name, t, r.status == JacobianStatus::kOk ? "" : ToString(r.status)});
@@ -371,7 +371,19 @@ void StageSceneSpec::Validate() const {
 }
 
 std::vector<std::string> StageJacobianNames() {
-  return {"paper", "exact", "exact_sp", "laplacian", "diminishing-rigidity", "numeric", "numeric_sp"};
+  std::vector<std::string> n;
+  for (const auto& v : servo::kJacobianVariants) {
+    if (v.Has(servo::kRunnerProvided)) continue;
+    n.emplace_back(v.name);
+    if (n.back() == "exact" || n.back() == "numeric") n.push_back(n.back() + "_sp");
+  }
+  return n;
+}
+
+std::string StageJacobianVariant(const std::string& stage_name) {
+  const std::string base =
+      stage_name.size() > 3 && stage_name.ends_with("_sp") ? stage_name.substr(0, stage_name.size() - 3) : stage_name;
+  return servo::FindJacobianVariant(base) ? base : "";
 }
 
 std::vector<StageTiming> RunStages(const StageSceneSpec& spec, const StageOptions& options) {

@@ -15,6 +15,7 @@
 #include "softbench/bench/episode.h"
 #include "softbench/bench/process_pool.h"
 #include "softbench/bench/scenario.h"
+#include "softbench/controller/jacobian_variants.h"
 
 namespace sb::bench {
 
@@ -163,6 +164,13 @@ int ListCommand() {
     size_t w = 10;
     for (const auto& c : sec.entries) w = std::max(w, c.name.size());
     for (const auto& c : sec.entries) std::cout << fmt::format("  {:<{}} {}\n", c.name, w, c.description);
+  }
+  std::cout << "Jacobian variants (registered; scenario key servo.jacobian of the arap controller):\n";
+  for (const auto& v : servo::kJacobianVariants) {
+    std::string tags;
+    if (v.Has(servo::kPrivileged)) tags += "[privileged] ";
+    if (v.Has(servo::kNumericSolve)) tags += "[numeric solve] ";
+    std::cout << fmt::format("  {:<21} {}{}\n", v.name, tags, v.description);
   }
   std::cout << "Controllers (registered; scenario key controller.name, options under controller.options):\n";
   for (const auto& c : Controllers()) {

@@ -11,6 +11,7 @@
 #include "softbench/arap/arap_region.h"
 #include "softbench/bench/controllers.h"
 #include "softbench/bench/results_io.h"
+#include "softbench/controller/jacobian_variants.h"
 #include "softbench/servo/partition.h"
 
 namespace sb::bench {
@@ -483,7 +484,8 @@ nlohmann::json EpisodeRunner::Finish() {
   summary_["controller"] = ctrl_name_;
   summary_["threshold_m"] = s_.stop.threshold;
   summary_["hold_s"] = s_.stop.hold;
-  summary_["privileged"] = (ctrl_ && FindController(ctrl_name_).privileged) || s_.servo.jacobian == "sim";
+  summary_["privileged"] =
+      (ctrl_ && FindController(ctrl_name_).privileged) || servo::JacobianHas(s_.servo.jacobian, servo::kPrivileged);
   if (in_servo_) {
     summary_["steps"] = servo_steps_;
     summary_["estimate_rmse_m"] = {{"initial", Num(initial_estimate_)}, {"final", Num(last_estimate_scored_)}};

@@ -16,6 +16,7 @@
 #include "softbench/bench/catalogue.h"
 #include "softbench/bench/episode.h"
 #include "softbench/bench/perf.h"
+#include "softbench/controller/jacobian_variants.h"
 #include "softbench/bench/provenance.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
@@ -285,7 +286,9 @@ int RunPerf(const PerfOptions& o) {
   const StageOptions all = ScalingOptions(reps);
   std::cerr << "perf: stages on the reference sheet ...\n";
   StageOptions ref_opt = all;
-  if (o.quick) std::erase_if(ref_opt.jacobians, [](const std::string& j) { return j.rfind("numeric", 0) == 0; });
+  if (o.quick)
+    std::erase_if(ref_opt.jacobians,
+                  [](const std::string& j) { return servo::JacobianHas(StageJacobianVariant(j), servo::kNumericSolve); });
   const auto ref_rows = RunStages(StageSceneSpec{}, ref_opt);
   r["stages"] = StageJson(ref_rows);
   const auto ref = ByStage(ref_rows);
@@ -321,8 +324,13 @@ int RunPerf(const PerfOptions& o) {
     s.lattice = l;
     StageOptions lo = all;
     lo.servo = false;
-    lo.jacobians = {"exact", "exact_sp", "laplacian", "diminishing-rigidity"};
-    if (nodes_of(l) <= 600) lo.jacobians.insert(lo.jacobians.begin(), "paper");  // dense Schur: seconds at 16×16×6
+    // Every variant without a numeric solve; the dense-Schur ones (seconds at 16×16×6) only up to 600 nodes.
+    lo.jacobians.clear();
+    for (const auto& j : StageJacobianNames()) {
+      const std::string v = StageJacobianVariant(j);
+      if (!servo::JacobianHas(v, servo::kNumericSolve) && (nodes_of(l) <= 600 || !servo::JacobianHas(v, servo::kDenseCost)))
+        lo.jacobians.push_back(j);
+    }
     const auto rows = RunStages(s, lo);
     add_cost(s, nodes_of(l), rows);
     const auto m = ByStage(rows);

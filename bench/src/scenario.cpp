@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "softbench/bench/controllers.h"
+#include "softbench/controller/jacobian_variants.h"
 #include "yaml_archive.h"
 
 namespace sb::bench {
@@ -116,7 +117,7 @@ template <class Ar>
 void Describe(Ar& ar, ServoSpec& s) {
   ar.Field("region", s.region);
   ar.Field("action_mask", s.action_mask, OneOf({"full", "translation", "planar"}));
-  ar.Field("jacobian", s.jacobian, OneOf({"paper", "exact", "numeric", "laplacian", "diminishing-rigidity", "sim"}));
+  ar.Field("jacobian", s.jacobian, OneOf(servo::JacobianVariantNames()));
   ar.Field("gain", s.gain, PositiveAtMost(100.0));
   ar.Elements("axis_gains", s.axis_gains, InRange(0.0, 100.0));
   ar.Field("ramp", s.ramp, InRange(0.0, 600.0));

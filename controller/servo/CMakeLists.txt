@@ -9,7 +9,9 @@ add_library(softbench_servo
   src/jacobian.cpp
   src/jacobian_exact.cpp
   src/jacobian_numeric.cpp
+  src/residual_solver.cpp
   src/jacobian_paper.cpp
+  src/jacobian_paper_centred.cpp
   src/jacobian_diminishing_rigidity.cpp
   src/control.cpp
   src/servo.cpp
@@ -17,5 +19,5 @@ add_library(softbench_servo
 )
 add_library(softbench::servo ALIAS softbench_servo)
 target_include_directories(softbench_servo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(softbench_servo PUBLIC softbench::lattice)
+target_link_libraries(softbench_servo PUBLIC softbench::lattice softbench::controller_api)
 softbench_target_defaults(softbench_servo)

@@ -60,6 +60,7 @@ void ExactJacobianOptions::Validate(const std::string& prefix) const {
 void NumericJacobianOptions::Validate(const std::string& prefix) const {
   if (!(step > 0.0) || !std::isfinite(step)) InvalidArgument(prefix + ".step", step, "must be finite and > 0");
   solve.Validate(prefix + ".solve");
+  residual.Validate(prefix + ".residual");
 }
 
 void DiminishingRigidityOptions::Validate(const std::string& prefix) const {
@@ -185,44 +186,70 @@ JacobianResult GripperFiniteDifferences(const std::vector<Isometry3>& X_WG, int 
   return r;
 }
 
+namespace variants {
+
+// The shipped variants' factories with one signature (the registry's factory column);
+// variants written after the registry define theirs in their own file.
+std::unique_ptr<JacobianProvider> Paper(const lattice::LatticeModel& m, const NodePartition& p, const JacobianOptions&) {
+  return MakePaperJacobian(m, p);
+}
+std::unique_ptr<JacobianProvider> Exact(const lattice::LatticeModel& m, const NodePartition& p, const JacobianOptions& o) {
+  return MakeExactJacobian(m, p, o.exact);
+}
+std::unique_ptr<JacobianProvider> Numeric(const lattice::LatticeModel& m, const NodePartition& p, const JacobianOptions& o) {
+  return MakeNumericJacobian(m, p, o.numeric);
+}
+std::unique_ptr<JacobianProvider> Laplacian(const lattice::LatticeModel& m, const NodePartition& p, const JacobianOptions&) {
+  return MakeLaplacianJacobian(m, p);
+}
+std::unique_ptr<JacobianProvider> DiminishingRigidity(const lattice::LatticeModel& m, const NodePartition& p,
+                                                      const JacobianOptions& o) {
+  return MakeDiminishingRigidityJacobian(m, p, o.diminishing_rigidity);
+}
+std::unique_ptr<JacobianProvider> RunnerProvided(const lattice::LatticeModel&, const NodePartition&, const JacobianOptions&) {
+  return nullptr;  // MakeJacobian reports it (the name is known there)
+}
+
+}  // namespace variants
+
 namespace {
 
-std::map<std::string, JacobianFactory>& Registry() {
-  static std::map<std::string, JacobianFactory> reg = {
-      {"paper", [](const lattice::LatticeModel& m, const NodePartition& p,
-                   const JacobianOptions&) { return MakePaperJacobian(m, p); }},
-      {"exact", [](const lattice::LatticeModel& m, const NodePartition& p,
-                   const JacobianOptions& o) { return MakeExactJacobian(m, p, o.exact); }},
-      {"numeric", [](const lattice::LatticeModel& m, const NodePartition& p,
-                     const JacobianOptions& o) { return MakeNumericJacobian(m, p, o.numeric); }},
-      {"laplacian", [](const lattice::LatticeModel& m, const NodePartition& p,
-                       const JacobianOptions&) { return MakeLaplacianJacobian(m, p); }},
-      {"diminishing-rigidity",
-       [](const lattice::LatticeModel& m, const NodePartition& p, const JacobianOptions& o) {
-         return MakeDiminishingRigidityJacobian(m, p, o.diminishing_rigidity);
-       }},
-  };
+// Factories added at run time (RegisterJacobian: the bench's "sim", tests); they take
+// precedence over the registered list's.
+std::map<std::string, JacobianFactory>& Added() {
+  static std::map<std::string, JacobianFactory> reg;
   return reg;
 }
 
+#define SB_JACOBIAN_FACTORY_ENTRY(name, factory, traits, description) {name, &variants::factory},
+const std::map<std::string, JacobianFactory>& Registered() {
+  static const std::map<std::string, JacobianFactory> reg = {SB_JACOBIAN_VARIANTS(SB_JACOBIAN_FACTORY_ENTRY)};
+  return reg;
+}
+#undef SB_JACOBIAN_FACTORY_ENTRY
+
 }  // namespace
 
-void RegisterJacobian(const std::string& name, JacobianFactory factory) { Registry()[name] = std::move(factory); }
+void RegisterJacobian(const std::string& name, JacobianFactory factory) { Added()[name] = std::move(factory); }
 
 std::vector<std::string> JacobianNames() {
-  std::vector<std::string> names;
-  for (const auto& [n, f] : Registry()) names.push_back(n);
+  std::vector<std::string> names = JacobianVariantNames();
+  for (const auto& [n, f] : Added())
+    if (FindJacobianVariant(n) == nullptr) names.push_back(n);
   return names;
 }
 
 std::unique_ptr<JacobianProvider> MakeJacobian(const std::string& name, const lattice::LatticeModel& model,
                                                const NodePartition& p, const JacobianOptions& o) {
-  const auto it = Registry().find(name);
-  if (it == Registry().end()) {
+  if (const auto it = Added().find(name); it != Added().end()) return it->second(model, p, o);
+  const auto it = Registered().find(name);
+  if (it == Registered().end()) {
     std::string all;
     for (const auto& n : JacobianNames()) all += (all.empty() ? "" : ", ") + n;
     InvalidArgument("servo.jacobian", name, "must be one of " + all);
   }
+  if (JacobianHas(name, kRunnerProvided))
+    InvalidArgument("servo.jacobian", name, "is provided by the episode runner (needs the simulator), not by MakeJacobian");
   return it->second(model, p, o);
 }
 

@@ -6,6 +6,7 @@
 // Note: the solves start from the given s; if s is not an ARAP equilibrium for its gripped
 // positions, the result is the Jacobian at the equilibrium those gripped positions imply.
 #include <chrono>
+#include <cmath>
 
 #include "softbench/common/check.h"
 #include "softbench/servo/grasp.h"
@@ -18,9 +19,16 @@ namespace {
 class NumericJacobian final : public JacobianProvider {
  public:
   NumericJacobian(const lattice::LatticeModel& model, const NodePartition& p, NumericJacobianOptions o)
-      : model_(&model), p_(p), opt_(o), gripped_(p.AllGripped()), solver_(model, gripped_) {}
+      : model_(&model), p_(p), opt_(o), gripped_(p.AllGripped()), solver_(model, gripped_),
+        residual_(model, NonGripped(p)) {}
 
   std::string Name() const override { return "numeric"; }
+
+  static std::vector<int> NonGripped(const NodePartition& p) {
+    std::vector<int> r(p.servoed.begin(), p.servoed.end());
+    r.insert(r.end(), p.free.begin(), p.free.end());
+    return r;
+  }
 
   JacobianResult Compute(const JacobianInput& in) override {
     const auto t0 = std::chrono::steady_clock::now();
@@ -40,17 +48,36 @@ class NumericJacobian final : public JacobianProvider {
     Points sg(3, ng);
     for (int k = 0; k < ng; ++k) sg.col(k) = s.col(gripped_[k]);
     bool converged = true, finite = true;
+    const bool fixed_residual = opt_.method == NumericMethod::kFixedResidual;
+    Points target;  // kFixedResidual: g(s), kept on the non-gripped nodes by every solve
+    if (fixed_residual) {
+      target = residual_.Gradient(s);
+      if (!residual_.Factor(s)) {
+        res.status = JacobianStatus::kSingular;
+        res.J_sg = Eigen::MatrixXd::Zero(3 * ns, 3 * ng);
+        FinishJacobian(&res, t0);
+        return res;
+      }
+    }
+    // One solve with the gripped nodes at g; false if it did not converge.
+    auto solve = [&](const Points& g, Points* out) {
+      if (fixed_residual) {
+        for (int k = 0; k < ng; ++k) out->col(gripped_[k]) = g.col(k);
+        const ResidualSolveResult r = residual_.Solve(target, out, opt_.residual);
+        if (!std::isfinite(r.residual)) finite = false;
+        return r.converged;
+      }
+      const auto r = solver_.Solve(g, out, nullptr, opt_.solve);
+      if (r.status == lattice::ArapStatus::kNonFinite || r.status == lattice::ArapStatus::kFactorizationFailed)
+        finite = false;
+      return r.status != lattice::ArapStatus::kMaxIterations;
+    };
     // Servoed displacement between the solves with gripped positions g_plus and g_minus.
     auto diff = [&](const Points& g_plus, const Points& g_minus, double h) {
       Eigen::VectorXd col(3 * ns);
       Points sp = s, sm = s;
-      const auto rp = solver_.Solve(g_plus, &sp, nullptr, opt_.solve);
-      const auto rm = solver_.Solve(g_minus, &sm, nullptr, opt_.solve);
-      for (const auto* r : {&rp, &rm}) {
-        if (r->status == lattice::ArapStatus::kMaxIterations) converged = false;
-        if (r->status == lattice::ArapStatus::kNonFinite || r->status == lattice::ArapStatus::kFactorizationFailed)
-          finite = false;
-      }
+      if (!solve(g_plus, &sp)) converged = false;
+      if (!solve(g_minus, &sm)) converged = false;
       for (int a = 0; a < ns; ++a) col.segment<3>(3 * a) = (sp.col(p_.servoed[a]) - sm.col(p_.servoed[a])) / (2 * h);
       return col;
     };
@@ -104,6 +131,7 @@ class NumericJacobian final : public JacobianProvider {
   NumericJacobianOptions opt_;
   std::vector<int> gripped_;
   lattice::ArapSolver solver_;
+  ResidualSolver residual_;
 };
 
 }  // namespace

@@ -6,6 +6,8 @@
 //  * q_i, q_j (eq. 16–17) sum the three components of h × u into one scalar row, which eq. (19)
 //    copies into three identical rows of Q;
 //  * J_sg is eq. (24): Schur complement on the free block (factorisations, no explicit inverses).
+// The same construction under other readings of those two points (PaperReading) gives the
+// "paper-centred" variant (jacobian_paper_centred.cpp) and the readings of docs/paper-jacobian.md.
 #include <Eigen/LU>
 #include <Eigen/SparseLU>
 #include <chrono>
@@ -18,8 +20,18 @@
 
 namespace sb::servo {
 
+const char* ToString(PaperCoordinates c) {
+  switch (c) {
+    case PaperCoordinates::kAbsolute: return "absolute";
+    case PaperCoordinates::kNodeRelative: return "node";
+    case PaperCoordinates::kCentroidRelative: return "centroid";
+  }
+  return "unknown";
+}
+const char* ToString(PaperRows r) { return r == PaperRows::kSummed ? "summed" : "full"; }
+
 bool PaperHessian(const lattice::LatticeModel& model, const Points& s, const lattice::Rotations& R,
-                  Eigen::SparseMatrix<double>* H) {
+                  Eigen::SparseMatrix<double>* H, const PaperReading& reading) {
   const int nl = model.NumNodes();
   const auto& off = model.NeighbourOffsets();
   const auto& idx = model.NeighbourIndices();
@@ -33,9 +45,15 @@ bool PaperHessian(const lattice::LatticeModel& model, const Points& s, const lat
     K[i].push_back(i);
     for (int e = off[i]; e < off[i + 1]; ++e) K[i].push_back(idx[e]);
     const int d = static_cast<int>(K[i].size());
+    Vec3 origin = Vec3::Zero();  // kAbsolute: the caller's frame
+    if (reading.coordinates == PaperCoordinates::kNodeRelative) origin = s.col(i);
+    if (reading.coordinates == PaperCoordinates::kCentroidRelative) {
+      for (int k = 0; k < d; ++k) origin += s.col(K[i][k]);
+      origin /= d;
+    }
     Eigen::MatrixXd A(3 * d, 3);
     for (int k = 0; k < d; ++k) {
-      const Vec3 p = s.col(K[i][k]);
+      const Vec3 p = s.col(K[i][k]) - origin;
       A.block<3, 3>(3 * k, 0) << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;
     }
     const Mat3 AtA = A.transpose() * A;
@@ -45,6 +63,13 @@ bool PaperHessian(const lattice::LatticeModel& model, const Points& s, const lat
     const double n3 = std::pow(AtA.norm(), 3);
     if (!(std::abs(AtA.determinant()) > 1e-12 * n3)) ok = false;
     M[i] = lu.solve(A.transpose());
+    // Node-relative w: h_i = M_i (w_i − 1 ⊗ s_i), so node i's columns (k = 0) carry −Σ_k M_i,k
+    // (its own block of A is zero). Centroid-relative needs nothing: Σ_k A_k = 0 there.
+    if (reading.coordinates == PaperCoordinates::kNodeRelative) {
+      Mat3 sum = Mat3::Zero();
+      for (int k = 0; k < d; ++k) sum += M[i].middleCols<3>(3 * k);
+      M[i].middleCols<3>(0) -= sum;
+    }
   }
   std::vector<Eigen::Triplet<double>> trip;
   const Eigen::SparseMatrix<double>& L = model.Laplacian();
@@ -57,10 +82,27 @@ bool PaperHessian(const lattice::LatticeModel& model, const Points& s, const lat
     return (0.5 * wij) * (u[0] * (Mn.row(2) - Mn.row(1)) + u[1] * (Mn.row(0) - Mn.row(2)) +
                           u[2] * (Mn.row(1) - Mn.row(0)));
   };
+  // Full rows: (w/2)·(−[u]×)·M_n, the derivative of each component of h_n × u (its three rows
+  // summed are q_of's row).
+  auto q_block = [&](int n, const Vec3& u, double wij) -> Eigen::MatrixXd {
+    Mat3 minus_ux;
+    minus_ux << 0, u.z(), -u.y(), -u.z(), 0, u.x(), u.y(), -u.x(), 0;
+    return (0.5 * wij) * minus_ux * M[n];
+  };
   for (int i = 0; i < nl; ++i) {
     for (int e = off[i]; e < off[i + 1]; ++e) {
       const int j = idx[e];
       const Vec3 eu = su.col(i) - su.col(j);
+      if (reading.rows == PaperRows::kFull) {
+        const Eigen::MatrixXd Qi = q_block(i, R[i] * eu, w[e]), Qj = q_block(j, R[j] * eu, w[e]);
+        for (int r = 0; r < 3; ++r) {
+          for (size_t k = 0; k < K[i].size(); ++k)
+            for (int c = 0; c < 3; ++c) trip.emplace_back(3 * i + r, 3 * K[i][k] + c, -Qi(r, 3 * k + c));
+          for (size_t k = 0; k < K[j].size(); ++k)
+            for (int c = 0; c < 3; ++c) trip.emplace_back(3 * i + r, 3 * K[j][k] + c, -Qj(r, 3 * k + c));
+        }
+        continue;
+      }
       const Eigen::RowVectorXd qi = q_of(i, R[i] * eu, w[e]);
       const Eigen::RowVectorXd qj = q_of(j, R[j] * eu, w[e]);
       // eq. (20)–(21): add q into the three (identical) rows of node i; H = L' − Q.
@@ -91,13 +133,15 @@ Eigen::SparseMatrix<double> Selector(const std::vector<int>& nodes, int nl) {
 
 class PaperJacobian final : public JacobianProvider {
  public:
-  PaperJacobian(const lattice::LatticeModel& model, const NodePartition& p) : model_(&model), p_(p) {
+  PaperJacobian(const lattice::LatticeModel& model, const NodePartition& p, const PaperReading& reading,
+                std::string name)
+      : model_(&model), p_(p), reading_(reading), name_(std::move(name)) {
     const int nl = model.NumNodes();
     Ss_ = Selector(p_.servoed, nl);
     Sf_ = Selector(p_.free, nl);
     Sg_ = Selector(p_.AllGripped(), nl);
   }
-  std::string Name() const override { return "paper"; }
+  std::string Name() const override { return name_; }
 
   JacobianResult Compute(const JacobianInput& in) override {
     const auto t0 = std::chrono::steady_clock::now();
@@ -109,7 +153,7 @@ class PaperJacobian final : public JacobianProvider {
     res.J_sg = Eigen::MatrixXd::Zero(3 * ns, 3 * ng);
     if (!s.allFinite()) {
       res.status = JacobianStatus::kNonFinite;
-    } else if (Eigen::SparseMatrix<double> H; !PaperHessian(*model_, s, R_, &H)) {
+    } else if (Eigen::SparseMatrix<double> H; !PaperHessian(*model_, s, R_, &H, reading_)) {
       res.status = JacobianStatus::kSingular;
     } else {
       const Eigen::SparseMatrix<double> Hss = Ss_ * H * Ss_.transpose();
@@ -151,6 +195,8 @@ class PaperJacobian final : public JacobianProvider {
  private:
   const lattice::LatticeModel* model_;
   NodePartition p_;
+  PaperReading reading_;
+  std::string name_;
   Eigen::SparseMatrix<double> Ss_, Sf_, Sg_;
   lattice::Rotations R_;
 };
@@ -158,7 +204,12 @@ class PaperJacobian final : public JacobianProvider {
 }  // namespace
 
 std::unique_ptr<JacobianProvider> MakePaperJacobian(const lattice::LatticeModel& model, const NodePartition& p) {
-  return std::make_unique<PaperJacobian>(model, p);
+  return std::make_unique<PaperJacobian>(model, p, PaperReading{}, "paper");
+}
+
+std::unique_ptr<JacobianProvider> MakePaperReadingJacobian(const lattice::LatticeModel& model, const NodePartition& p,
+                                                           const PaperReading& reading, std::string name) {
+  return std::make_unique<PaperJacobian>(model, p, reading, std::move(name));
 }
 
 }  // namespace sb::servo

@@ -105,7 +105,8 @@ TEST_CASE("exact J_sg matches numeric per gripped-node DOF; numeric partial = ro
   CHECK(RelErr(fast.J_sp, ex.J_sp) < 1e-12);
 }
 
-TEST_CASE("Translation invariance: exact and numeric unchanged by a 1 m shift; paper is not", "[jacobian][slow]") {
+TEST_CASE("Translation invariance: a 1 m shift leaves J_sp unchanged exactly for the registered invariant variants",
+          "[jacobian][slow]") {
   const LatticeModel m = MakeLattice(Shape::kSheet);
   const Scene sc = MakeGrippers(m);
   const Equilibrium eq = MakeEquilibrium(m, sc, Deform::kBent);
@@ -116,7 +117,10 @@ TEST_CASE("Translation invariance: exact and numeric unchanged by a 1 m shift; p
   const NodePartition p = MakePartition(m, sc.gripped, {}, true);
   NumericJacobianOptions no;
   no.per_node = false;
-  for (const std::string name : {"exact", "numeric", "paper", "laplacian", "diminishing-rigidity"}) {
+  int invariant = 0, not_invariant = 0;
+  for (const auto& v : kJacobianVariants) {
+    if (v.Has(kRunnerProvided)) continue;
+    const std::string name = v.name;
     JacobianOptions o;
     o.numeric = no;
     auto J = MakeJacobian(name, m, p, o);
@@ -124,10 +128,14 @@ TEST_CASE("Translation invariance: exact and numeric unchanged by a 1 m shift; p
     const Eigen::MatrixXd b = J->Compute(Input(shifted)).J_sp;
     const double rel = RelErr(b, a);
     std::printf("[translation] %-21s rel. change of J_sp under a 1 m shift: %.2e\n", name.c_str(), rel);
-    if (name == "exact" || name == "laplacian" || name == "diminishing-rigidity") CHECK(rel < 1e-9);
-    if (name == "numeric") CHECK(rel < 1e-6);
-    if (name == "paper") CHECK(rel > 1e-3);  // documents the published form's dependence on the origin
+    INFO(name << " " << rel);
+    // numeric: the solver's tolerance; the closed forms: rounding.
+    if (v.Has(kTranslationInvariant)) CHECK(rel < (v.Has(kNumericSolve) ? 1e-6 : 1e-9));
+    else CHECK(rel > 1e-3);  // e.g. the paper's literal form depends on the origin
+    (v.Has(kTranslationInvariant) ? invariant : not_invariant)++;
   }
+  CHECK(invariant >= 3);
+  CHECK(not_invariant >= 1);  // "paper": the check can fail
 }
 
 namespace {
@@ -262,5 +270,111 @@ TEST_CASE("Jacobians on degenerate or non-finite input: statuses and finite (zer
       CHECK(rq.status == JacobianStatus::kOk);
       CHECK(rq.J_sp.allFinite());
     }
+  }
+}
+
+namespace {
+
+// J_sp of the scene moved rigidly by X (s -> X s, gripper poses X·X_WG), mapped back into the
+// original frame: rows by Rᵀ per node, columns by R per twist half (v and ω both rotate).
+Eigen::MatrixXd InOriginalFrame(const Eigen::MatrixXd& J, const Mat3& R) {
+  Eigen::MatrixXd out = J;
+  for (int a = 0; a < J.rows() / 3; ++a)
+    for (int b = 0; b < J.cols() / 3; ++b) out.block<3, 3>(3 * a, 3 * b) = R.transpose() * J.block<3, 3>(3 * a, 3 * b) * R;
+  return out;
+}
+
+Equilibrium Moved(const Equilibrium& eq, const Isometry3& X) {
+  Equilibrium o = eq;
+  o.s = (X.linear() * eq.s).colwise() + X.translation();
+  for (auto& Ri : o.R) Ri = X.linear() * Ri;
+  for (auto& G : o.X_WG) G = X * G;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("paper-centred: closer to the derivative than the literal paper on rope, sheet and volume",
+          "[jacobian][slow]") {
+  for (Shape sh : {Shape::kRope, Shape::kSheet, Shape::kVolume}) {
+    const LatticeModel m = MakeLattice(sh, Vec3(0.0, 0.0, 0.25));  // an object on a table 0.25 m above W's origin
+    const Scene sc = MakeGrippers(m);
+    const Equilibrium eq = MakeEquilibrium(m, sc, Deform::kBent);
+    REQUIRE(eq.solve.status == ArapStatus::kConverged);
+    const NodePartition p = MakePartition(m, sc.gripped, {}, true);
+    NumericJacobianOptions no;
+    no.per_node = false;
+    const JacobianResult num = MakeNumericJacobian(m, p, no)->Compute(Input(eq));
+    REQUIRE(num.status == JacobianStatus::kOk);
+    const JacobianResult lit = MakeJacobian("paper", m, p)->Compute(Input(eq));
+    const JacobianResult cen = MakeJacobian("paper-centred", m, p)->Compute(Input(eq));
+    REQUIRE(cen.status == JacobianStatus::kOk);
+    const double e_lit = RelErr(lit.J_sp, num.J_sp), e_cen = RelErr(cen.J_sp, num.J_sp);
+    std::printf("[paper-centred] %-6s rel. error of J_sp vs numeric: paper %.3f, paper-centred %.3f\n", Name(sh), e_lit,
+                e_cen);
+    INFO(Name(sh) << " paper " << e_lit << " paper-centred " << e_cen);
+    CHECK(e_cen < 0.5 * e_lit);
+    // It is still an approximation (the Sorkine rotation fit is not the polar derivative):
+    // not equal to the derivative, so the check above is not comparing two copies of exact.
+    CHECK(e_cen > 1e-4);
+  }
+}
+
+TEST_CASE("paper-centred is frame-free: a 0.5 m translation and a rotation of the scene leave it unchanged",
+          "[jacobian]") {
+  const LatticeModel m = MakeLattice(Shape::kSheet);
+  const Scene sc = MakeGrippers(m);
+  const Equilibrium eq = MakeEquilibrium(m, sc, Deform::kBent);
+  const NodePartition p = MakePartition(m, sc.gripped, {}, true);
+  Isometry3 base = Isometry3::Identity();
+  base.translation() = Vec3(0.5, 0.0, 0.0);  // e.g. coordinates in a robot base 0.5 m away
+  Isometry3 turn = base;
+  turn.linear() = Eigen::AngleAxisd(0.7, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  for (const std::string name : {"paper", "paper-centred"}) {
+    auto J = MakeJacobian(name, m, p);
+    const Eigen::MatrixXd a = J->Compute(Input(eq)).J_sp;
+    const double shift = RelErr(J->Compute(Input(Moved(eq, base))).J_sp, a);
+    const double rot = RelErr(InOriginalFrame(J->Compute(Input(Moved(eq, turn))).J_sp, turn.linear()), a);
+    std::printf("[frame] %-13s rel. change of J_sp: 0.5 m shift %.2e, shift + rotation %.2e\n", name.c_str(), shift, rot);
+    INFO(name << " shift " << shift << " rotation " << rot);
+    if (name == "paper-centred") {
+      CHECK(shift < 1e-9);
+      CHECK(rot < 1e-9);
+    } else {  // negative control: the literal reading depends on the frame
+      CHECK(shift > 0.1);
+      CHECK(rot > 0.1);
+    }
+  }
+}
+
+TEST_CASE("PaperHessian readings: full rows sum to the printed row; relative readings see no translation",
+          "[jacobian]") {
+  const LatticeModel m = MakeLattice(Shape::kVolume, Vec3(0.3, -0.1, 0.6), {3, 2, 2});
+  const Scene sc = MakeGrippers(m, 2, 4);
+  const Equilibrium eq = MakeEquilibrium(m, sc, Deform::kTwisted, 0.4);
+  const int nl = m.NumNodes();
+  Eigen::MatrixXd Lp = Eigen::MatrixXd::Zero(3 * nl, 3 * nl);
+  const Eigen::MatrixXd L = Eigen::MatrixXd(m.Laplacian());
+  for (int a = 0; a < nl; ++a)
+    for (int b = 0; b < nl; ++b) Lp.block<3, 3>(3 * a, 3 * b) = L(a, b) * Mat3::Identity();
+  auto Q = [&](PaperCoordinates c, PaperRows r) {
+    Eigen::SparseMatrix<double> H;
+    REQUIRE(PaperHessian(m, eq.s, eq.R, &H, {c, r}));
+    return Eigen::MatrixXd(Lp - Eigen::MatrixXd(H));
+  };
+  for (PaperCoordinates c : {PaperCoordinates::kAbsolute, PaperCoordinates::kNodeRelative, PaperCoordinates::kCentroidRelative}) {
+    INFO(ToString(c));
+    const Eigen::MatrixXd Qs = Q(c, PaperRows::kSummed), Qf = Q(c, PaperRows::kFull);
+    for (int a = 0; a < nl; ++a) {
+      const Eigen::RowVectorXd sum = Qf.row(3 * a) + Qf.row(3 * a + 1) + Qf.row(3 * a + 2);
+      CHECK((sum - Qs.row(3 * a)).norm() < 1e-12 * Qs.norm());
+    }
+    CHECK((Qf.row(0) - Qf.row(1)).norm() > 1e-6 * Qf.norm());  // full rows differ (negative control)
+    // A rigid translation t of every node: the fitted rotation must not move (Q (1 ⊗ t) = 0).
+    Eigen::VectorXd t(3 * nl);
+    for (int a = 0; a < nl; ++a) t.segment<3>(3 * a) = Vec3(0.3, -0.2, 0.5);
+    const double leak = (Qf * t).norm() / (Qf.norm() * t.norm());
+    if (c == PaperCoordinates::kAbsolute) CHECK(leak > 1e-3);
+    else CHECK(leak < 1e-12);
   }
 }

@@ -94,6 +94,29 @@ TEST_CASE("Partition helpers: nearest nodes, sections, surface; full servoing ha
   CHECK(JacobianNames().size() >= 5);
 }
 
+TEST_CASE("Jacobian registry: every registered name builds through MakeJacobian, except the runner's", "[jacobian]") {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const NodePartition p = MakePartition(m, sc.gripped, {}, true);
+  const std::vector<std::string> names = JacobianNames();
+  for (const auto& v : kJacobianVariants) {
+    INFO(v.name);
+    CHECK(std::count(names.begin(), names.end(), std::string(v.name)) == 1);
+    if (v.Has(kRunnerProvided)) {
+      CHECK_THROWS_WITH(MakeJacobian(v.name, m, p), Catch::Contains("provided by the episode runner"));
+    } else {
+      const auto J = MakeJacobian(v.name, m, p);
+      REQUIRE(J != nullptr);
+      CHECK(J->Name() == v.name);  // the factory column builds the variant its line names
+    }
+  }
+  CHECK(FindJacobianVariant("sim") != nullptr);
+  CHECK(JacobianHas("sim", kPrivileged));
+  CHECK_FALSE(JacobianHas("exact", kPrivileged));
+  CHECK(FindJacobianVariant("no-such") == nullptr);
+  CHECK_THROWS_WITH(MakeJacobian("no-such", m, p), Catch::Contains("servo.jacobian = no-such: must be one of paper"));
+}
+
 TEST_CASE("External providers: function hook, registry, gripper finite differences on SE(3)", "[jacobian]") {
   const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
   const Scene sc = MakeGrippers(m);

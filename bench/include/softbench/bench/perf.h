@@ -43,6 +43,12 @@ struct StageSceneSpec {
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
 
+/// Every Jacobian name StageOptions::jacobians accepts, in registry order ("exact_sp" after
+/// "exact", "numeric_sp" after "numeric").
+std::vector<std::string> StageJacobianNames();
+/// The registered variant a stage name times ("exact_sp" -> "exact"); "" if none.
+std::string StageJacobianVariant(const std::string& stage_name);
+
 /// One timed stage.
 struct StageTiming {
   std::string stage;  ///< filter, icp, correspondences, arap, tracking, jacobian_<variant>, control, servo_step
@@ -54,11 +60,11 @@ struct StageOptions {
   int reps = 31;
   int reps_numeric = 3;      ///< the numeric Jacobian is ~100× slower
   bool tracking = true;      ///< filter, icp, correspondences, arap, tracking
-  /// Jacobian variants to time: paper, exact (J_sg + J_sp), exact_sp (J_sp only: the servo's
-  /// path), numeric (per gripped-node DOF, J_sg), numeric_sp (per gripper DOF, J_sp),
-  /// laplacian, diminishing-rigidity.
-  std::vector<std::string> jacobians = {"paper", "exact", "exact_sp", "laplacian", "diminishing-rigidity", "numeric",
-                                        "numeric_sp"};
+  /// Jacobian variants to time (default: StageJacobianNames()): every variant of
+  /// softbench/controller/jacobian_variants.h the controller builds (not the runner-provided
+  /// "sim"; exact and numeric form J_sg too), plus exact_sp (J_sp only: the servo's path) and
+  /// numeric_sp (per gripper DOF, J_sp).
+  std::vector<std::string> jacobians = StageJacobianNames();
   bool servo = true;         ///< control (the control law alone) and servo_step (exact J_sp + control)
 };
 
@@ -66,8 +72,6 @@ struct StageOptions {
 /// std::runtime_error if the synthetic set-up fails (e.g. the tracker loses the sheet).
 std::vector<StageTiming> RunStages(const StageSceneSpec& spec, const StageOptions& options);
 
-/// Every Jacobian name StageOptions::jacobians accepts.
-std::vector<std::string> StageJacobianNames();
 
 // ---------------------------------------------------------------- the command
 struct PerfOptions {

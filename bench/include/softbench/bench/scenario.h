@@ -112,7 +112,7 @@ struct RegionSpec {
 struct ServoSpec {
   RegionSpec region;
   std::string action_mask = "full";     ///< full | translation | planar
-  std::string jacobian = "exact";       ///< paper | exact | numeric | laplacian | diminishing-rigidity | sim
+  std::string jacobian = "exact";       ///< a name of softbench/controller/jacobian_variants.h
   double gain = 0.1;                    ///< k_p [1/s]
   Vec6d axis_gains = {1, 1, 1, 1, 1, 1};  ///< per-axis scale of k_p [-]
   double ramp = 2.0;                    ///< gain ramp from 0 [s]

@@ -3,7 +3,8 @@
 ///   J_sg = ∂(servoed node positions)/∂(gripped node positions) at quasi-static equilibrium
 ///          (3 n_s × 3 n_g, index conventions in partition.h), dimensionless;
 ///   J_sp = J_sg · G (3 n_s × 6 m; translation columns [m/m], rotation columns [m/rad]).
-/// Variants (MakeJacobian names):
+/// Variants (MakeJacobian names; the list and their properties are registered once in
+/// softbench/controller/jacobian_variants.h):
 ///   "paper"                eq. (9)–(24) literally (A_i on absolute coordinates, three identical
 ///                          rows of Q, Schur complement of eq. 24). Not translation invariant.
 ///   "exact"                implicit-function Jacobian with the exact derivative of the polar
@@ -14,7 +15,8 @@
 ///   "numeric"              central differences through the nonlinear ArapSolver (ARAP-SS).
 ///   "laplacian"            rotations frozen: H = L ⊗ I.
 ///   "diminishing-rigidity" Berenson et al. 2013 heuristic (J_sp is the primary output there).
-///   anything registered with RegisterJacobian (the bench registers "sim").
+///   "sim"                  runner-provided: the bench registers it (RegisterJacobian or a
+///                          provider handed to ShapeServo).
 #include <Eigen/Core>
 #include <chrono>
 #include <functional>
@@ -23,8 +25,10 @@
 #include <vector>
 
 #include "softbench/common/geometry.h"
+#include "softbench/controller/jacobian_variants.h"
 #include "softbench/lattice/arap.h"
 #include "softbench/servo/partition.h"
+#include "softbench/servo/residual_solver.h"
 
 namespace sb::servo {
 
@@ -106,6 +110,15 @@ struct ExactJacobianOptions {
   void Validate(const std::string& prefix = "jacobian.exact") const;
 };
 
+/// What the "numeric" solves keep fixed while the gripped nodes are perturbed.
+///   kFlipFlop       ARAP-SS: each solve is the nonlinear ArapSolver started from s, so the
+///                   result is the Jacobian at the ARAP equilibrium the gripped positions imply
+///                   (s itself only if s is an equilibrium).
+///   kFixedResidual  each solve keeps the non-gripped nodes' ARAP gradient at its value at s
+///                   (g_r(s') = g_r(s), ResidualSolver, stopped on the residual): the derivative
+///                   of the same linearisation "exact" uses at s, equilibrium or not.
+enum class NumericMethod { kFlipFlop, kFixedResidual };
+
 struct NumericJacobianOptions {
   /// Central-difference step [m] (for gripper rotations [rad] times the lattice scale, see
   /// below). Truncation error ~ h²/ℓ² (ℓ ≈ edge length) vs solver error tol/h: with
@@ -117,6 +130,9 @@ struct NumericJacobianOptions {
   /// true: J_sg by perturbing each gripped node DOF (3 n_g pairs of solves) and J_sp = J_sg·G;
   /// false: only J_sp, by perturbing each gripper twist DOF on SE(3) (6 m pairs of solves).
   bool per_node = true;
+  NumericMethod method = NumericMethod::kFlipFlop;
+  /// kFixedResidual: the residual solve's cap and tolerance on max |g_r − g_r(s)| [m].
+  ResidualSolveOptions residual;
   void Validate(const std::string& prefix = "jacobian.numeric") const;
 };
 
@@ -156,11 +172,23 @@ std::unique_ptr<JacobianProvider> MakeDiminishingRigidityJacobian(const lattice:
 /// Factory by name. The model must outlive the provider.
 using JacobianFactory = std::function<std::unique_ptr<JacobianProvider>(
     const lattice::LatticeModel&, const NodePartition&, const JacobianOptions&)>;
-/// Registers (or replaces) a variant, e.g. the bench's "sim". Not thread-safe.
+/// The registered variants' factories (the factory column of SB_JACOBIAN_VARIANTS in
+/// softbench/controller/jacobian_variants.h), each defined in its variant's source file.
+namespace variants {
+#define SB_JACOBIAN_FACTORY_DECL(name, factory, traits, description)                                  \
+  std::unique_ptr<JacobianProvider> factory(const lattice::LatticeModel&, const NodePartition&, \
+                                            const JacobianOptions&);
+SB_JACOBIAN_VARIANTS(SB_JACOBIAN_FACTORY_DECL)
+#undef SB_JACOBIAN_FACTORY_DECL
+}  // namespace variants
+/// Registers (or replaces) a factory at run time, e.g. a test's variant or the bench's "sim";
+/// it takes precedence over the registered list's. Not thread-safe.
 void RegisterJacobian(const std::string& name, JacobianFactory factory);
-/// Throws std::invalid_argument "servo.jacobian = <name>: must be one of ..." for unknown names.
+/// Throws std::invalid_argument "servo.jacobian = <name>: must be one of ..." for unknown names,
+/// and for a runner-provided variant ("sim") that no RegisterJacobian call supplied.
 std::unique_ptr<JacobianProvider> MakeJacobian(const std::string& name, const lattice::LatticeModel& model,
                                                const NodePartition& p, const JacobianOptions& o = {});
+/// The registered variants (jacobian_variants.h order), then names added by RegisterJacobian.
 std::vector<std::string> JacobianNames();
 
 // ---- hooks for Jacobians computed outside the controller (the bench's "sim") ----
