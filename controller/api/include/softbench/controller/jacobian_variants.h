@@ -44,7 +44,7 @@ enum JacobianTraits : unsigned {
   X("paper", Paper, kDenseCost,                                                                            \
     "the paper's eq. (9)-(24) as printed: A_i on absolute coordinates, summed scalar rows in Q")           \
   X("paper-centred", PaperCentred, kDenseCost | kTranslationInvariant,                                     \
-    "the paper's construction with A_i on one-ring-centred coordinates and full 3-row blocks in Q")        \
+    "the paper's construction with A_i, w_i centred at node i and full 3-row blocks in Q")        \
   X("exact", Exact, kTranslationInvariant,                                                                 \
     "implicit-function Jacobian of the ARAP gradient with the exact polar-rotation derivative")             \
   X("numeric", Numeric, kNumericSolve | kTranslationInvariant,                                             \

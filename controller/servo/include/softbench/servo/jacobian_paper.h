@@ -2,7 +2,7 @@
 /// The matrix H = L' − Q of paper eq. (21), built from eq. (12)–(20) (exposed so the tests can
 /// compare it with an independent dense implementation of the equations), under the readings
 /// of §V-A that docs/paper-jacobian.md measures. The default reading is the literal one (the
-/// "paper" variant); "paper-centred" is {kCentroidRelative, kFull}.
+/// "paper" variant); "paper-centred" is {kNodeRelative, kFull}.
 #include <Eigen/SparseCore>
 #include <memory>
 #include <string>
