@@ -28,7 +28,7 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   set(SOFTBENCH_HAVE_EPISODES ON)
   list(APPEND SOFTBENCH_BENCH_SOURCES episode.cpp episode_runner.cpp episode_scene.cpp steps_table.cpp
        controller_factories.cpp figures.cpp)
-  list(APPEND SOFTBENCH_BENCH_SOURCES sim_jacobian.cpp)
+  list(APPEND SOFTBENCH_BENCH_SOURCES sim_jacobian.cpp jacobian_same_point.cpp)
   list(APPEND SOFTBENCH_BENCH_LIBS softbench::render softbench::tracking softbench::servo softbench::arap softbench::baselines)
 else()
   list(APPEND SOFTBENCH_BENCH_SOURCES episode_stub.cpp)

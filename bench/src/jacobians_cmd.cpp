@@ -20,8 +20,11 @@
 #include "softbench/bench/episode.h"
 #include "softbench/bench/results_io.h"
 #include "softbench/bench/scenario.h"
+#include "softbench/common/camera.h"
+#include "softbench/controller/jacobian_variants.h"
 
 #if SOFTBENCH_HAVE_EPISODES
+#include "jacobian_same_point.h"
 #include "sim_jacobian.h"
 #include "yaml_archive.h"
 #include <Eigen/Eigenvalues>
@@ -69,16 +72,12 @@ void ParseFrameSpec(const std::string& text, int* every, std::vector<int>* list)
 #if SOFTBENCH_HAVE_EPISODES
 namespace {
 
+// Every registered variant (softbench/controller/jacobian_variants.h), in registry order.
 const std::vector<std::string>& VariantNames() {
-  static const std::vector<std::string> v = {"paper", "exact", "numeric", "laplacian", "diminishing-rigidity", "sim"};
+  static const std::vector<std::string> v = servo::JacobianVariantNames();
   return v;
 }
 
-double RelErr(const Eigen::MatrixXd& J, const Eigen::MatrixXd& ref) {
-  if (J.size() == 0 || ref.size() == 0 || J.rows() != ref.rows() || J.cols() != ref.cols()) return NAN;
-  const double n = ref.norm();
-  return n > 0 ? (J - ref).norm() / n : NAN;
-}
 double Cos(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   const double d = a.norm() * b.norm();
   return d > 0 ? a.dot(b) / d : NAN;
@@ -101,15 +100,19 @@ void WriteMtx(const std::string& path, const Eigen::MatrixXd& J) {
 }
 
 const char* kMetrics[] = {"rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric", "mean_cos_vs_sim",
-                          "sigma_min", "sigma_max", "ms", "rel_err_vs_exact"};
+                          "sigma_min", "sigma_max", "ms", "rel_err_vs_exact", "rel_err_at_equilibrium",
+                          "col_cos_at_equilibrium", "rel_err_fixed_residual", "col_cos_fixed_residual"};
 
 // The reference "numeric": the control loop's 6 m gripper DOFs, but a step and solver
 // tolerance that make it a reference (the loop's {60 it, 1e-7} stops short: measured 0.5
-// relative error vs exact on T2.1, status not_converged).
-servo::NumericJacobianOptions ReferenceNumericOptions() {
+// relative error vs exact on T2.1, status not_converged). Its flip-flop solves need
+// 2000–5000 iterations on the rope; a frame where one still stops at the cap is flagged
+// (reference_status not_converged) and left out of the medians. max_iterations > 0
+// overrides the cap (--reference-max-iterations).
+servo::NumericJacobianOptions ReferenceNumericOptions(int max_iterations = 0) {
   servo::NumericJacobianOptions n = ControlLoopJacobianOptions().numeric;
   n.step = 1e-4;
-  n.solve = {1000, 1e-10};
+  n.solve = {max_iterations > 0 ? max_iterations : 20000, 1e-12};
   return n;
 }
 
@@ -124,9 +127,10 @@ struct NumericCheck {
 class Comparison {
  public:
   Comparison(int every, std::vector<int> list, int twists, bool dump, std::string dir, unsigned seed,
-             std::vector<NumericCheck> checks, bool hessian_check)
+             std::vector<NumericCheck> checks, bool hessian_check, bool paper_readings, int reference_max_iterations)
       : every_(every), list_(std::move(list)), K_(twists), dump_(dump), dir_(std::move(dir)), rng_(seed),
-        checks_(std::move(checks)), hessian_check_(hessian_check) {
+        checks_(std::move(checks)), hessian_check_(hessian_check), paper_readings_(paper_readings),
+        reference_max_iterations_(reference_max_iterations) {
     names_ = VariantNames();
     if (hessian_check_) names_.push_back("exact_abs");
     for (const auto& c : checks_) names_.push_back(c.name);
@@ -139,9 +143,10 @@ class Comparison {
     const int m = part.NumGrippers();
     if (providers_.empty()) {
       servo::JacobianOptions jo = ControlLoopJacobianOptions();
-      jo.numeric = ReferenceNumericOptions();
+      jo.numeric = ReferenceNumericOptions(reference_max_iterations_);
       for (const auto& n : VariantNames())
-        if (n != "sim") providers_[n] = servo::MakeJacobian(n, *c.model, part, jo);
+        if (!servo::JacobianHas(n, servo::kRunnerProvided)) providers_[n] = servo::MakeJacobian(n, *c.model, part, jo);
+      fixed_residual_ = servo::MakeNumericJacobian(*c.model, part, FixedResidualOptions());
       for (const auto& ck : checks_) providers_[ck.name] = servo::MakeNumericJacobian(*c.model, part, ck.options);
       arap_.emplace(*c.model, part.AllGripped());
       SimJacobianOptions so;
@@ -159,6 +164,23 @@ class Comparison {
     for (auto& [n, p] : providers_) J[n] = p->Compute(in);
     J["sim"] = sim_->Compute(*c.world);
     const nlohmann::json hessian = hessian_check_ ? HessianCheck(c, J) : nlohmann::json();
+    // Like with like: every variant and a converged numeric reference at the same point.
+    const EquilibriumPoint eq = EquilibriumFrom(*c.model, part, *c.s);
+    servo::JacobianInput in_eq;
+    in_eq.s = &eq.s;
+    in_eq.R = &eq.R;
+    in_eq.X_WG = c.X_WG;
+    const servo::JacobianResult ref_eq = fixed_residual_->Compute(in_eq);  // the equilibrium's derivative
+    const servo::JacobianResult ref_sc = fixed_residual_->Compute(in);     // exact's linearisation at s^c
+    const bool ref_eq_ok = eq.converged && ref_eq.status == servo::JacobianStatus::kOk;
+    const bool ref_sc_ok = ref_sc.status == servo::JacobianStatus::kOk;
+    std::map<std::string, servo::JacobianResult> J_eq;
+    for (auto& [n, p] : providers_)
+      if (servo::FindJacobianVariant(n) && !servo::JacobianHas(n, servo::kNumericSolve)) J_eq[n] = p->Compute(in_eq);
+    if (dump_) {
+      const Isometry3 X_WC = LookAt(V3(c.scenario->camera.eye), V3(c.scenario->camera.target), V3(c.scenario->camera.up));
+      DumpJacobianInputs(fmt::format("{}/matrices/step{}_inputs", dir_, c.step), *c.model, part, *c.s, *c.R, c.X_WG, X_WC);
+    }
     sim_steps_.push_back(sim_->LastSimSteps());
 
     // K random action-masked twists; rotations scaled by 1/0.1 m so both parts move points alike.
@@ -180,12 +202,26 @@ class Comparison {
 
     const auto& Jn = J["numeric"];
     const auto& Js = J["sim"];
-    const bool num_ok = Jn.status != servo::JacobianStatus::kNonFinite;
+    // A reference that did not converge is never a reference: flagged, left out of the medians.
+    const bool num_ok = Jn.status == servo::JacobianStatus::kOk || Jn.status == servo::JacobianStatus::kSingular;
+    if (!num_ok) ++numeric_not_converged_;
+    if (!ref_eq_ok) ++equilibrium_not_converged_;
+    if (!ref_sc_ok) ++fixed_residual_not_converged_;
     const bool sim_ok = Js.status != servo::JacobianStatus::kNonFinite;
     const auto& Je = J["exact"];
     const bool exact_ok = Je.status != servo::JacobianStatus::kNonFinite;
     nlohmann::json frame{{"step", c.step}, {"time", c.time}, {"sim_settle_steps", sim_->LastSimSteps()},
-                         {"truth_status", truth_ok ? "ok" : "non_finite"}, {"arap_equilibrium", Equilibrium(c)}};
+                         {"truth_status", truth_ok ? "ok" : "non_finite"}, {"arap_equilibrium", Equilibrium(c)},
+                         {"numeric_status", servo::ToString(Jn.status)},
+                         {"same_point",
+                          {{"equilibrium", {{"status", eq.converged ? "converged" : "not_converged"},
+                                            {"drift_rms_m", Num(eq.drift_rms_m)},
+                                            {"residual_m", Num(eq.residual_m)},
+                                            {"flipflop_iterations", eq.flipflop_iterations},
+                                            {"residual_iterations", eq.residual_iterations}}},
+                           {"reference_at_equilibrium", ref_eq_ok ? "ok" : "not_converged"},
+                           {"reference_fixed_residual", ref_sc_ok ? "ok" : servo::ToString(ref_sc.status)}}}};
+    if (paper_readings_) frame["paper_readings"] = Readings(c, eq, ref_eq, ref_eq_ok);
     if (hessian_check_) frame["exact_hessian"] = hessian;
     nlohmann::json vars = nlohmann::json::array();
     for (const auto& n : names_) {
@@ -208,6 +244,15 @@ class Comparison {
                        {"sigma_max", Num(ok ? r.sigma_max : NAN)},
                        {"ms", Num(r.cost_ms)},
                        {"rel_err_vs_exact", Num(ok && exact_ok ? RelErr(r.J_sp, Je.J_sp) : NAN)}};
+      // Same point: the variant at the equilibrium vs the equilibrium's derivative, and at s^c
+      // vs the fixed-residual derivative there (closed forms only: numeric ones are references).
+      const auto ie = J_eq.find(n);
+      const bool eq_ok = ref_eq_ok && ie != J_eq.end() && ie->second.status != servo::JacobianStatus::kNonFinite;
+      v["rel_err_at_equilibrium"] = Num(eq_ok ? RelErr(ie->second.J_sp, ref_eq.J_sp) : NAN);
+      v["col_cos_at_equilibrium"] = Num(eq_ok ? MeanColumnCosine(ie->second.J_sp, ref_eq.J_sp) : NAN);
+      const bool sc_ok = ok && ref_sc_ok && ie != J_eq.end();
+      v["rel_err_fixed_residual"] = Num(sc_ok ? RelErr(r.J_sp, ref_sc.J_sp) : NAN);
+      v["col_cos_fixed_residual"] = Num(sc_ok ? MeanColumnCosine(r.J_sp, ref_sc.J_sp) : NAN);
       for (const char* k : kMetrics) per_variant_[n][k].push_back(v[k].is_number() ? v[k].get<double>() : NAN);
       csv_.NewRow();
       csv_.Add(c.step);
@@ -220,10 +265,13 @@ class Comparison {
     }
     frame["variants"] = vars;
     frames_.push_back(frame);
+    auto vs_numeric = [&](const std::string& name) {
+      for (const auto& v : vars)
+        if (v["name"] == name && v["rel_err_vs_numeric"].is_number()) return v["rel_err_vs_numeric"].get<double>();
+      return double(NAN);
+    };
     std::cerr << fmt::format("jacobians: frame {} (t {:.2f} s): exact {:.3g} / paper {:.3g} vs numeric, sim {:.0f} ms\n",
-                             c.step, c.time, vars[1]["rel_err_vs_numeric"].is_number() ? vars[1]["rel_err_vs_numeric"].get<double>() : NAN,
-                             vars[0]["rel_err_vs_numeric"].is_number() ? vars[0]["rel_err_vs_numeric"].get<double>() : NAN,
-                             Js.cost_ms);
+                             c.step, c.time, vs_numeric("exact"), vs_numeric("paper"), Js.cost_ms);
   }
 
   nlohmann::json Medians() const {
@@ -238,7 +286,11 @@ class Comparison {
   }
 
   CsvTable csv_{{"step", "time_s", "variant", "status", "rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric",
-                 "mean_cos_vs_sim", "sigma_min", "sigma_max", "ms", "rel_err_vs_exact"}};
+                 "mean_cos_vs_sim", "sigma_min", "sigma_max", "ms", "rel_err_vs_exact", "rel_err_at_equilibrium",
+                 "col_cos_at_equilibrium", "rel_err_fixed_residual", "col_cos_fixed_residual"}};
+  int numeric_not_converged_ = 0, equilibrium_not_converged_ = 0, fixed_residual_not_converged_ = 0;
+  /// Per reading name: rel err / column cosine vs the equilibrium's derivative, per frame.
+  std::map<std::string, std::map<std::string, std::vector<double>>> readings_;
   nlohmann::json frames_ = nlohmann::json::array();
   bool all_finite_ = true;
   int grippers_ = 0, servoed_ = 0;
@@ -253,8 +305,47 @@ class Comparison {
   std::mt19937_64 rng_;
   std::vector<NumericCheck> checks_;
   bool hessian_check_;
+  bool paper_readings_;
+  int reference_max_iterations_;
   std::vector<std::string> names_;
   std::map<std::string, std::unique_ptr<servo::JacobianProvider>> providers_;
+  std::unique_ptr<servo::JacobianProvider> fixed_residual_;
+
+  static Vec3 V3(const Vec3d& v) { return Vec3(v[0], v[1], v[2]); }
+
+  // The paper's Jacobian under every reading (jacobian_same_point.h) at the equilibrium, vs
+  // the equilibrium's derivative.
+  nlohmann::json Readings(const ServoProbeContext& c, const EquilibriumPoint& eq, const servo::JacobianResult& ref,
+                          bool ref_ok) {
+    const Isometry3 X_WC = LookAt(V3(c.scenario->camera.eye), V3(c.scenario->camera.target), V3(c.scenario->camera.up));
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& rd : PaperReadings()) {
+      const servo::JacobianResult r = PaperReadingJacobian(*c.model, *c.partition, eq.s, eq.R, c.X_WG, rd.reading,
+                                                           ReadingFrame(rd.frame, X_WC, *c.model));
+      const bool ok = ref_ok && r.status == servo::JacobianStatus::kOk;
+      const double e = ok ? RelErr(r.J_sp, ref.J_sp) : NAN, cs = ok ? MeanColumnCosine(r.J_sp, ref.J_sp) : NAN;
+      readings_[rd.name]["rel_err"].push_back(e);
+      readings_[rd.name]["col_cos"].push_back(cs);
+      out.push_back({{"name", rd.name}, {"status", servo::ToString(r.status)}, {"rel_err_at_equilibrium", Num(e)},
+                     {"col_cos_at_equilibrium", Num(cs)}});
+    }
+    return out;
+  }
+
+ public:
+  nlohmann::json ReadingMedians() const {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& rd : PaperReadings()) {
+      const auto it = readings_.find(rd.name);
+      if (it == readings_.end()) continue;
+      out.push_back({{"name", rd.name},
+                     {"rel_err_at_equilibrium", Num(Median(it->second.at("rel_err")))},
+                     {"col_cos_at_equilibrium", Num(Median(it->second.at("col_cos")))}});
+    }
+    return out;
+  }
+
+ private:
   std::optional<lattice::ArapSolver> arap_;
   std::optional<SimJacobian> sim_;
 
@@ -359,6 +450,7 @@ struct RunSpec {
   std::vector<std::string> set;
   std::vector<NumericCheck> checks;
   bool hessian_check = false;
+  bool paper_readings = false;
 };
 
 // One comparison run; returns the jacobians.json content.
@@ -371,7 +463,8 @@ nlohmann::json RunOne(const RunSpec& r, const JacobiansCommandOptions& o, const 
   std::vector<int> list;
   ParseFrameSpec(r.frames, &every, &list);
   if (r.twists < 1) throw std::invalid_argument(fmt::format("--twists = {}: must be >= 1", r.twists));
-  auto cmp = std::make_shared<Comparison>(every, list, r.twists, o.dump, out, s.seed, r.checks, r.hessian_check);
+  auto cmp = std::make_shared<Comparison>(every, list, r.twists, o.dump, out, s.seed, r.checks, r.hessian_check,
+                                          r.paper_readings, o.reference_max_iterations);
   EpisodeOptions eo;
   eo.plots = o.plots;
   eo.figures = false;
@@ -389,8 +482,13 @@ nlohmann::json RunOne(const RunSpec& r, const JacobiansCommandOptions& o, const 
                    {"sim_settle_steps_median", Num(Median(cmp->sim_steps_))},
                    {"episode", {{"status", summary["status"]}, {"steps", summary["steps"]}, {"jacobian", s.servo.jacobian},
                                 {"message", summary["message"]}}},
+                   {"references",
+                    {{"numeric_not_converged_frames", cmp->numeric_not_converged_},
+                     {"equilibrium_not_converged_frames", cmp->equilibrium_not_converged_},
+                     {"fixed_residual_not_converged_frames", cmp->fixed_residual_not_converged_}}},
                    {"variants", cmp->Medians()},
                    {"frames", cmp->frames_}};
+  if (r.paper_readings) j["paper_readings"] = cmp->ReadingMedians();
   WriteFileAtomic(out + "/jacobians.json", DumpJson(j));
   cmp->csv_.Write(out + "/jacobians.csv");
   *finite = cmp->all_finite_ && !cmp->frames_.empty();
@@ -471,21 +569,22 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
     for (const auto& kv : root) {
       const auto k = KeyName(kv.first, path);
       if (k != "study" && k != "description" && k != "set" && k != "frames" && k != "twists" && k != "runs" &&
-          k != "numeric_checks" && k != "hessian_check")
+          k != "numeric_checks" && k != "hessian_check" && k != "paper_readings")
         throw std::invalid_argument(path + ": unknown key '" + k +
                                     "' (study keys: study, description, set, frames, twists, runs, numeric_checks, "
-                                    "hessian_check)");
+                                    "hessian_check, paper_readings)");
     }
     const std::vector<NumericCheck> checks = ParseNumericChecks(root["numeric_checks"], path + ": numeric_checks");
-    bool hessian_check = false;
-    if (root["hessian_check"]) {
+    auto flag = [&](const char* key) {
+      if (!root[key]) return false;
       try {
-        hessian_check = root["hessian_check"].as<bool>();
+        return root[key].as<bool>();
       } catch (const YAML::Exception&) {
-        throw std::invalid_argument(path + ": hessian_check = " + YAML::Dump(root["hessian_check"]) +
-                                    ": must be true or false");
+        throw std::invalid_argument(path + ": " + key + " = " + YAML::Dump(root[key]) + ": must be true or false");
       }
-    }
+    };
+    const bool hessian_check = flag("hessian_check");
+    const bool paper_readings = flag("paper_readings");
     study_name = ScalarAs<std::string>(root["study"], path + ": study", "must be a name");
     const auto common = StringList(root["set"], path + ": set");
     const std::string frames =
@@ -506,6 +605,7 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
       r.twists = twists;
       r.checks = checks;
       r.hessian_check = hessian_check;
+      r.paper_readings = paper_readings;
       runs.push_back(r);
     }
   } else {
@@ -524,35 +624,69 @@ int JacobiansCommand(const JacobiansCommandOptions& o) {
   if (out.empty()) out = "results/jacobians_" + (study_name.empty() ? std::filesystem::path(path).stem().string() : study_name);
 
   bool all = true;
-  CsvTable study({"run", "scenario", "grippers", "variant", "frames", "rel_err_vs_numeric", "rel_err_vs_sim",
-                  "mean_cos_vs_numeric", "mean_cos_vs_sim", "sigma_min", "ms", "rel_err_vs_exact"});
-  std::string md = fmt::format("# Jacobian study {}\n\nMedians over the evaluated frames.\n\n| run | variant | rel err vs numeric "
-                               "| rel err vs sim | cos vs numeric | cos vs sim | sigma_min | ms | rel err vs exact |\n"
-                               "|---|---|---|---|---|---|---|---|---|\n",
-                               study_name);
+  const char* kStudyMetrics[] = {"rel_err_at_equilibrium", "col_cos_at_equilibrium", "rel_err_fixed_residual",
+                                 "rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric", "mean_cos_vs_sim",
+                                 "sigma_min", "ms", "rel_err_vs_exact"};
+  CsvTable study({"run", "scenario", "grippers", "variant", "frames", "rel_err_at_equilibrium", "col_cos_at_equilibrium",
+                  "rel_err_fixed_residual", "rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric",
+                  "mean_cos_vs_sim", "sigma_min", "ms", "rel_err_vs_exact", "references"});
+  std::string md = fmt::format(
+      "# Jacobian study {}\n\nMedians over the evaluated frames. Same point: \"@eq\" = the variant at the ARAP "
+      "equilibrium reached from the tracked shape vs the derivative there; \"@s^c\" = the variant at the tracked "
+      "shape vs the numeric derivative that keeps the free nodes' ARAP residual fixed (exact's linearisation). "
+      "\"vs numeric\" = vs the flip-flop numeric started from s^c (its equilibrium's Jacobian); frames where a "
+      "reference did not converge are left out and counted in the last column.\n\n"
+      "| run | variant | rel err @eq | col cos @eq | rel err @s^c | rel err vs numeric | rel err vs sim | cos vs "
+      "numeric | cos vs sim | sigma_min | ms | rel err vs exact | references |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      study_name);
+  std::string readings_md;
   for (const auto& r : runs) {
     bool finite = false;
     const std::string dir = r.name.empty() ? out : out + "/" + r.name;
     const nlohmann::json j = RunOne(r, o, dir, &finite);
     all = all && finite;
     auto cell = [](const nlohmann::json& x) { return x.is_number() ? fmt::format("{:.3g}", x.get<double>()) : "–"; };
+    const std::string run = r.name.empty() ? j["scenario"].get<std::string>() : r.name;
+    const int nf = static_cast<int>(j["frames"].size());
+    const auto& refs = j["references"];
+    auto flagged = [&](const char* key, const char* what) {
+      const int k = refs[key].get<int>();
+      return k > 0 ? fmt::format("{} not_converged {}/{}", what, k, nf) : std::string();
+    };
+    std::string ref_note;
+    for (const auto& f : {flagged("numeric_not_converged_frames", "numeric"),
+                          flagged("equilibrium_not_converged_frames", "equilibrium"),
+                          flagged("fixed_residual_not_converged_frames", "fixed-residual")})
+      if (!f.empty()) ref_note += (ref_note.empty() ? "" : "; ") + f;
+    if (ref_note.empty()) ref_note = "ok";
     for (const auto& v : j["variants"]) {
       study.NewRow();
-      study.Add(r.name.empty() ? j["scenario"].get<std::string>() : r.name);
+      study.Add(run);
       study.Add(j["scenario"].get<std::string>());
       study.Add(j["grippers"].get<int>());
       study.Add(v["name"].get<std::string>());
-      study.Add(static_cast<int>(j["frames"].size()));
-      for (const char* k : {"rel_err_vs_numeric", "rel_err_vs_sim", "mean_cos_vs_numeric", "mean_cos_vs_sim", "sigma_min", "ms",
-                            "rel_err_vs_exact"})
+      study.Add(nf);
+      std::string row = fmt::format("| {} | {} |", run, v["name"].get<std::string>());
+      for (const char* k : kStudyMetrics) {
         study.Add(v[k].is_number() ? v[k].get<double>() : NAN);
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-                        r.name.empty() ? j["scenario"].get<std::string>() : r.name, v["name"].get<std::string>(),
-                        cell(v["rel_err_vs_numeric"]), cell(v["rel_err_vs_sim"]), cell(v["mean_cos_vs_numeric"]),
-                        cell(v["mean_cos_vs_sim"]), cell(v["sigma_min"]), cell(v["ms"]), cell(v["rel_err_vs_exact"]));
+        row += " " + cell(v[k]) + " |";
+      }
+      study.Add(ref_note);
+      md += row + " " + ref_note + " |\n";
+    }
+    if (j.contains("paper_readings")) {
+      if (readings_md.empty())
+        readings_md = "\n## The paper's Jacobian under each reading, at the equilibrium\n\ncoordinates/rows/frame "
+                      "(docs/paper-jacobian.md); vs the equilibrium's derivative.\n\n| run | reading | rel err | col cos "
+                      "|\n|---|---|---|---|\n";
+      for (const auto& v : j["paper_readings"])
+        readings_md += fmt::format("| {} | {} | {} | {} |\n", run, v["name"].get<std::string>(),
+                                   cell(v["rel_err_at_equilibrium"]), cell(v["col_cos_at_equilibrium"]));
     }
     if (o.plots) RunPlotScript("jacobians", dir);
   }
+  md += readings_md;
   if (!study_name.empty()) {
     study.Write(out + "/study.csv");
     WriteFileAtomic(out + "/study.md", md);

@@ -206,7 +206,13 @@ int main(int argc, char** argv) {
   jac_cmd->add_option("--frames", jac.frames, "N = every N-th servo frame, or a list a,b,c (default 15)");
   jac_cmd->add_option("--twists", jac.twists, "Random gripper twists per frame for the motion cosines (default 8)")
       ->check(IntIn("--twists", 1, 10000));
-  jac_cmd->add_flag("--dump", jac.dump, "Write every J_sp as Matrix Market (matrices/step<N>_<variant>.mtx)");
+  jac_cmd->add_flag("--dump", jac.dump,
+                    "Write every J_sp as Matrix Market (matrices/step<N>_<variant>.mtx) and its inputs "
+                    "(matrices/step<N>_inputs/)");
+  jac_cmd->add_option("--reference-max-iterations", jac.reference_max_iterations,
+                      "Flip-flop cap of the numeric reference (default 20000); a frame where it is hit is flagged "
+                      "not_converged and left out")
+      ->check(IntIn("--reference-max-iterations", 1, 10000000));
   jac_cmd->add_option("--set", jac.set, "Override a scenario key (repeatable)")->take_all()->check(OverrideText());
   jac_cmd->add_option("--seed", jac.seed, "Seed in [0, 4294967295] (overrides the scenario's)")
       ->check(IntIn("--seed", 0, 4294967295LL));

@@ -40,6 +40,10 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   softbench_add_test(test_baseline_controllers SOURCES test_baseline_controllers.cpp LIBS softbench::bench)
   target_compile_definitions(test_baseline_controllers PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
   target_include_directories(test_sim_jacobian PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
+  # `softbench jacobians` like with like: same-point references, flagged references, dump round trip.
+  softbench_add_test(test_jacobian_study SOURCES test_jacobian_study.cpp LIBS softbench::bench)
+  target_include_directories(test_jacobian_study PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
+  target_compile_definitions(test_jacobian_study PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
   # `softbench jacobians` end to end: jacobians.json keys, no NaN, exact ≈ numeric, paper farther.
   add_test(NAME bench_jacobians_smoke
            COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/jacobians

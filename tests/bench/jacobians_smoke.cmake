@@ -1,8 +1,10 @@
 # ctest: `softbench jacobians` on a shortened scenario at servo frame 0; checks jacobians.json
-# (keys of every variant, no NaN/inf), jacobians.csv, a dumped .mtx, and two properties:
-# exact is close to the reference numeric (rel. err < 0.3: measured 0.15 on T2.1 frame 0, the
-# ARAP numeric solve stops at its 1000-iteration cap — the 1e-3 target is NOT met yet) and
-# paper is farther from numeric than exact (paper's A_i on absolute coordinates).
+# (keys of every variant, one variant per registered Jacobian, no NaN/inf), jacobians.csv, a
+# dumped .mtx and its inputs, and two properties: exact is close to the flip-flop numeric
+# (rel. err < 0.3: measured 0.2 on T2.1 frame 0; they are not at the same point, s^c being
+# ~20 mm from the equilibrium numeric differentiates, so this is not a precision check:
+# test_jacobian_study checks exact at the same point to 1e-6) and paper is farther from
+# numeric than exact (paper's A_i on absolute coordinates).
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${SOFTBENCH} jacobians ${SCENARIO} --out ${OUT} --frames 0, --twists 2 --dump --no-plots
                         --set stop.duration=0.2 --set object.surface_samples=300 --set sim.dt=0.016666666666666666
@@ -11,7 +13,8 @@ message(STATUS "softbench jacobians -> ${rc}: ${out}${err}")
 if(NOT (rc EQUAL 0 OR rc EQUAL 3))
   message(FATAL_ERROR "softbench jacobians failed (${rc})")
 endif()
-foreach(f jacobians.json jacobians.csv episode/summary.json matrices/step0_exact.mtx matrices/step0_sim.mtx)
+foreach(f jacobians.json jacobians.csv episode/summary.json matrices/step0_exact.mtx matrices/step0_sim.mtx
+        matrices/step0_inputs/current_nodes.csv matrices/step0_inputs/partition.json)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "missing ${OUT}/${f}")
   endif()
@@ -25,8 +28,13 @@ if(NOT nframes EQUAL 1)
   message(FATAL_ERROR "expected 1 evaluated frame, got ${nframes}")
 endif()
 string(JSON nvar LENGTH "${j}" variants)
-if(NOT nvar EQUAL 6)
-  message(FATAL_ERROR "expected 6 variants, got ${nvar}")
+# One row per registered variant: `softbench list` prints the registry.
+execute_process(COMMAND ${SOFTBENCH} list OUTPUT_VARIABLE listing RESULT_VARIABLE lrc)
+string(REGEX MATCH "Jacobian variants[^\n]*\n(  [^\n]*\n)+" jsec "${listing}")
+string(REGEX MATCHALL "\n  [a-z]" jlines "${jsec}")
+list(LENGTH jlines nreg)
+if(NOT lrc EQUAL 0 OR nreg LESS 6 OR NOT nvar EQUAL nreg)
+  message(FATAL_ERROR "expected one variant per registered Jacobian (${nreg}), got ${nvar}")
 endif()
 math(EXPR last "${nvar} - 1")
 foreach(i RANGE ${last})
