@@ -17,6 +17,7 @@
 #include "softbench/bench/process_pool.h"
 #include "softbench/bench/scenario.h"
 #include "softbench/common/object_kinds.h"
+#include "softbench/controller/jacobian_variants.h"
 
 namespace sb::bench {
 
@@ -174,6 +175,13 @@ int ListCommand() {
   std::cout << "Object kinds (registered; scenario key object.kind):\n";
   for (const auto& k : ObjectKindRegistry())
     std::cout << fmt::format("  {:<16} {}\n", k.name, k.description);
+  std::cout << "Jacobian variants (registered; scenario key servo.jacobian of the arap controller):\n";
+  for (const auto& v : servo::kJacobianVariants) {
+    std::string tags;
+    if (v.Has(servo::kPrivileged)) tags += "[privileged] ";
+    if (v.Has(servo::kNumericSolve)) tags += "[numeric solve] ";
+    std::cout << fmt::format("  {:<21} {}{}\n", v.name, tags, v.description);
+  }
   std::cout << "Controllers (registered; scenario key controller.name, options under controller.options):\n";
   for (const auto& c : Controllers()) {
     std::cout << fmt::format("  {:<12} {}{}\n", c.name, c.privileged ? "[privileged] " : "", c.description);

@@ -52,6 +52,10 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
     target_compile_definitions(test_recording PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
     target_include_directories(test_recording PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
   endif()
+  # `softbench jacobians` like with like: same-point references, flagged references, dump round trip.
+  softbench_add_test(test_jacobian_study SOURCES test_jacobian_study.cpp LIBS softbench::bench)
+  target_include_directories(test_jacobian_study PRIVATE ${PROJECT_SOURCE_DIR}/bench/src)
+  target_compile_definitions(test_jacobian_study PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
   # `softbench jacobians` end to end: jacobians.json keys, no NaN, exact ≈ numeric, paper farther.
   add_test(NAME bench_jacobians_smoke
            COMMAND ${CMAKE_COMMAND} -DSOFTBENCH=$<TARGET_FILE:softbench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/jacobians

@@ -112,7 +112,7 @@ struct RegionSpec {
 struct ServoSpec {
   RegionSpec region;
   std::string action_mask = "full";     ///< full | translation | planar
-  std::string jacobian = "exact";       ///< paper | exact | numeric | laplacian | diminishing-rigidity | sim
+  std::string jacobian = "exact";       ///< a name of softbench/controller/jacobian_variants.h
   double gain = 0.1;                    ///< k_p [1/s]
   /// Per-component scale of k_p, (vx, vy, vz, ωx, ωy, ωz) in the world frame, every gripper:
   /// the paper's diagonal gain matrix (§V-B; servo::ControlOptions::axis_gains) [-].
