@@ -34,6 +34,7 @@ std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario& s) {
   so.control.mask = servo::ActionMaskFromString(s.servo.action_mask);
   so.converged_rmse = s.stop.threshold;
   so.stall_window = s.stop.stall_window;
+  so.stall_time_constants = s.stop.stall_time_constants;
   so.stall_min_progress = s.stop.stall_ratio;
   so.jacobian_every = std::max(1, s.servo.jacobian_every);
   so.jacobian_options = ControlLoopJacobianOptions();  // numeric: ARAP-SS style, see sim_jacobian.h

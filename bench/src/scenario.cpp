@@ -176,6 +176,7 @@ void Describe(Ar& ar, StopSpec& s) {
   ar.Field("max_steps", s.max_steps, IntInRange(0, 1000000));
   ar.Field("threshold", s.threshold, PositiveAtMost(1.0));
   ar.Field("stall_window", s.stall_window, PositiveAtMost(3600.0));
+  ar.Field("stall_time_constants", s.stall_time_constants, InRange(0.0, 1000.0));
   ar.Field("stall_ratio", s.stall_ratio, InRange(0.0, 1.0));
   ar.Field("diverge_factor", s.diverge_factor, yamlio::Check<double>([](const double& v) {
              return (v > 1 && v <= 1e6) ? "" : "must be in (1, 1e6]";

@@ -98,6 +98,12 @@ if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::trac
   target_compile_definitions(test_large_rotation PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 endif()
 
+# The stall rule at the paper's gain: not during the ramp (T2.1, k_p 0.1), and a negative control.
+if(TARGET softbench::sim AND TARGET softbench::render AND TARGET softbench::tracking AND TARGET softbench::servo)
+  softbench_add_test(test_stall_rule SOURCES test_stall_rule.cpp LIBS softbench::bench)
+  target_compile_definitions(test_stall_rule PRIVATE SOFTBENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+endif()
+
 # A strict command line: bad option values are usage errors naming option and value (exit 2),
 # --version prints the build's sha, `list` lists every kind of shipped file.
 add_test(NAME bench_cli_strict

@@ -214,6 +214,7 @@ std::vector<Row> Rows() {
       S("stop", "stop.threshold=0", {"stop.threshold = 0"}),
       S("stop", "stop.threshold=5", {"stop.threshold = 5"}),
       S("stop", "stop.stall_window=0", {"stop.stall_window = 0"}),
+      S("stop", "stop.stall_time_constants=-1", {"stop.stall_time_constants = -1"}),
       S("stop", "stop.stall_ratio=1.5", {"stop.stall_ratio = 1.5"}),
       S("stop", "stop.diverge_factor=1", {"stop.diverge_factor = 1", "(1, 1e6]"}),
       S("stop", "stop.diverge_factor=1e9", {"stop.diverge_factor = 1e9"}),

@@ -157,7 +157,8 @@ ctrl::Action ArapController::Act(double time) {
   const double est = Estimate();
   if (res.status == servo::ServoStatus::kStalled && at_final_ && !planner_) {
     a.done = true;
-    a.reason = fmt::format("no progress over {} s at lattice RMSE {:.1f} mm", opt_.servo.stall_window, est * 1e3);
+    a.reason = fmt::format("no progress over {:.3g} s after the gain ramp at lattice RMSE {:.1f} mm",
+                           opt_.servo.StallWindow(), est * 1e3);
   } else if (stalled_before && at_final_) {
     a.done = true;
     a.reason = fmt::format("stalled at the final target, lattice RMSE {:.1f} mm", est * 1e3);

@@ -1,5 +1,6 @@
 #include "softbench/servo/servo.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -27,9 +28,16 @@ void ServoOptions::Validate(const std::string& prefix) const {
     InvalidArgument(prefix + ".converged_rmse", converged_rmse, "must be finite and >= 0");
   if (!(stall_window > 0.0) || !std::isfinite(stall_window))
     InvalidArgument(prefix + ".stall_window", stall_window, "must be finite and > 0");
+  if (!(stall_time_constants >= 0.0) || !std::isfinite(stall_time_constants))
+    InvalidArgument(prefix + ".stall_time_constants", stall_time_constants, "must be finite and >= 0");
   if (!(stall_min_progress >= 0.0 && stall_min_progress < 1.0))
     InvalidArgument(prefix + ".stall_min_progress", stall_min_progress, "must be in [0, 1)");
   if (jacobian_every < 1) InvalidArgument(prefix + ".jacobian_every", jacobian_every, "must be >= 1");
+}
+
+double ServoOptions::StallWindow() const {
+  const double k = control.gain_rotation > 0.0 ? std::min(control.gain, control.gain_rotation) : control.gain;
+  return std::max(stall_window, stall_time_constants / k);
 }
 
 double LatticeRmse(const Points& s, const Points& t, const std::vector<int>& nodes) {
@@ -120,10 +128,15 @@ ServoResult ShapeServo::Step(const ServoInput& in) {
     singular = singular || cmd.singular;
   }
 
-  history_.emplace_back(in.time, res.rmse);
-  while (history_.size() > 2 && history_[1].first <= in.time - opt_.stall_window) history_.pop_front();
-  const bool window_full = in.time - history_.front().first >= opt_.stall_window;
-  const bool stalled = window_full && res.rmse > (1.0 - opt_.stall_min_progress) * history_.front().second;
+  // The stall window opens at the end of the gain ramp (see ServoOptions::stall_window).
+  const double window = opt_.StallWindow();
+  bool stalled = false;
+  if (in.time - t0_ >= opt_.control.ramp_time) {
+    history_.emplace_back(in.time, res.rmse);
+    while (history_.size() > 2 && history_[1].first <= in.time - window) history_.pop_front();
+    const bool window_full = in.time - history_.front().first >= window;
+    stalled = window_full && res.rmse > (1.0 - opt_.stall_min_progress) * history_.front().second;
+  }
 
   if (res.rmse < opt_.converged_rmse) res.status = ServoStatus::kConverged;
   else if (singular) res.status = ServoStatus::kSingular;

@@ -235,6 +235,7 @@ TEST_CASE("ShapeServo statuses: converged on a reachable target, stalled on an u
   // ARAP cannot stretch: a uniformly scaled lattice is unreachable -> stalled.
   const Points stretched = 1.3 * m.RestNodes();
   so.stall_window = 1.0;
+  so.stall_time_constants = 1.0;  // window max(1 s, 1/k) = 1 s at k = 1/s
   r = RunLoop(m, sc, stretched, so, 80, 0.05);
   CHECK(r.steps.back().status == ServoStatus::kStalled);
   CHECK(r.steps.back().rmse > 0.005);
@@ -290,4 +291,65 @@ TEST_CASE("ShapeServo retries only singular / non-finite Jacobians every frame, 
   CHECK(calls_for(JacobianStatus::kOk) == 2);
   CHECK(calls_for(JacobianStatus::kNotConverged) == 2);  // used until the next scheduled update
   CHECK(calls_for(JacobianStatus::kSingular) == 10);     // negative control: retried every frame
+}
+
+namespace {
+
+// Time of the first kStalled step when the servoed error follows rmse(t) = f(t)·rmse(0)
+// (s = s* + f(t)·(s0 − s*), fed in open loop at 30 Hz up to t_end); −1 if it never stalls.
+template <class F>
+double FirstStall(const ServoOptions& so, F f, double t_end) {
+  const lattice::LatticeModel m = MakeLattice(Shape::kVolume);
+  const Scene sc = MakeGrippers(m);
+  const NodePartition p = MakePartition(m, sc.gripped, {}, true);
+  const Equilibrium goal = MakeEquilibrium(m, sc, Deform::kBent, 0.3);
+  auto fn = [&](const JacobianInput&) {
+    JacobianResult r;
+    r.J_sp = Eigen::MatrixXd::Identity(3 * static_cast<int>(p.servoed.size()), 6 * p.NumGrippers());
+    return r;
+  };
+  ShapeServo servo(m, p, so, MakeFunctionJacobian("fake", fn));
+  ServoInput si;
+  si.X_WG = sc.X_WG;
+  si.target = &goal.s;
+  for (int k = 0; k / 30.0 <= t_end; ++k) {
+    si.time = 100.0 + k / 30.0;  // the servo's clock starts at its first step, not at 0
+    const Points s = goal.s + f(k / 30.0) * (m.RestNodes() - goal.s);
+    si.s = &s;
+    if (servo.Step(si).status == ServoStatus::kStalled) return k / 30.0;
+  }
+  return -1.0;
+}
+
+}  // namespace
+
+TEST_CASE("ShapeServo stall window opens after the gain ramp and scales with 1/gain", "[control]") {
+  ServoOptions so;
+  so.converged_rmse = 0.0;
+  so.control.ramp_time = 2.0;
+  so.stall_window = 3.0;
+  so.stall_time_constants = 3.0;
+  so.stall_min_progress = 0.01;
+  const double dt = 1.0 / 30.0;
+  // The paper's controller at k = 0.1/s: the error first rises by 10 % while the gain ramps up,
+  // then falls as exp(−k t). The old rule (a 3 s window from the first step) called this a
+  // stall at 3 s (1.1·exp(−0.1) = 0.995 of the start); the rule must not.
+  so.control.gain = 0.1;
+  CHECK(so.StallWindow() == Approx(30.0));
+  auto rise_then_decay = [](double t) { return t < 2.0 ? 1.0 + 0.05 * t : 1.1 * std::exp(-0.1 * (t - 2.0)); };
+  CHECK(FirstStall(so, rise_then_decay, 60.0) < 0.0);
+  // Negative controls: no progress at all stalls, exactly one window after the ramp ended.
+  auto frozen = [](double) { return 1.0; };
+  const double t_slow = FirstStall(so, frozen, 60.0);
+  CHECK(t_slow == Approx(2.0 + 30.0).margin(dt + 1e-9));
+  so.control.gain = 1.0;
+  CHECK(so.StallWindow() == Approx(3.0));
+  CHECK(FirstStall(so, frozen, 60.0) == Approx(2.0 + 3.0).margin(dt + 1e-9));
+  // A high gain keeps the stall_window floor; the slower rotation gain sets the time constant.
+  so.control.gain = 10.0;
+  CHECK(so.StallWindow() == Approx(3.0));
+  so.control.gain_rotation = 0.5;
+  CHECK(so.StallWindow() == Approx(6.0));
+  so.stall_time_constants = -1.0;
+  CHECK_THROWS_WITH(so.Validate(), Catch::Contains("servo.stall_time_constants = -1"));
 }

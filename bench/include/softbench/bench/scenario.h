@@ -172,7 +172,11 @@ struct StopSpec {
   double duration = 20.0;        ///< servo-phase cap [s]
   int max_steps = 0;             ///< servo-phase cap [frames]; 0 = duration·rate
   double threshold = 0.005;      ///< converged when lattice RMSE < threshold [m]
-  double stall_window = 3.0;     ///< stalled when RMSE improved < stall_ratio over this [s]
+  /// The arap controller's no-progress rule (servo::ServoOptions): stalled when its RMSE
+  /// estimate improved by < stall_ratio over max(stall_window, stall_time_constants / gain),
+  /// the window opening at the end of the gain ramp.
+  double stall_window = 3.0;     ///< lower bound of the stall window [s]
+  double stall_time_constants = 3.0;  ///< stall window in control time constants 1/gain [-]
   double stall_ratio = 0.01;     ///< relative improvement counted as progress [-]
   double diverge_factor = 3.0;   ///< diverged when RMSE > factor · initial (and > 2·threshold)
   /// Converged = the true shape RMSE stayed below `threshold` for this long [s] (a first

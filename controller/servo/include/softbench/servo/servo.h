@@ -13,7 +13,8 @@ namespace sb::servo {
 enum class ServoStatus {
   kOk,         ///< servoing.
   kConverged,  ///< lattice RMSE over the servoed nodes below converged_rmse (command still output).
-  kStalled,    ///< RMSE fell by less than stall_min_progress (relative) over stall_window.
+  kStalled,    ///< RMSE fell by less than stall_min_progress (relative) over the stall window
+               ///< (ServoOptions::StallWindow()), counted from the end of the gain ramp.
   kSingular,   ///< Jacobian singular/failed; command bounded and finite (possibly zero).
   kNonFinite,  ///< NaN/Inf in s^c, target or gripper poses; command is zero.
 };
@@ -24,8 +25,17 @@ struct ServoOptions {
   std::string jacobian = "exact";  ///< MakeJacobian name.
   JacobianOptions jacobian_options;
   double converged_rmse = 0.005;    ///< [m]
-  double stall_window = 3.0;        ///< [s]
+  /// No-progress ("stall") rule. The window opens when the gain ramp has ended (while the gain
+  /// rises the error barely moves by design) and lasts StallWindow() =
+  /// max(stall_window, stall_time_constants / k) with k = min(gain, gain_rotation) the slowest
+  /// gain of the law: for e(t) = e0·exp(−k t) the error falls by 1 − exp(−stall_time_constants)
+  /// (95 % for 3) over the window, so a rise of less than stall_min_progress is no progress at
+  /// any gain. At k = 1/s and the defaults the window is 3 s; at k = 0.1/s it is 30 s.
+  double stall_window = 3.0;        ///< lower bound of the window [s]
+  double stall_time_constants = 3.0;  ///< window in control time constants 1/k [-]
   double stall_min_progress = 0.02; ///< required relative RMSE decrease over the window [-]
+  /// The stall window [s] (see stall_window).
+  double StallWindow() const;
   /// Recompute the Jacobian every this many steps (1 = every step, as in the paper); between
   /// recomputations the last J_sp is reused (cheap steps for high-rate loops).
   int jacobian_every = 1;
@@ -78,7 +88,7 @@ class ShapeServo {
   ServoOptions opt_;
   std::unique_ptr<JacobianProvider> jac_;
   bool started_ = false;
-  double t0_ = 0.0;
+  double t0_ = 0.0;  // first Step() since construction / Reset(): the ramp's clock
   std::deque<std::pair<double, double>> history_;  // (time, rmse)
   long steps_ = 0;
   JacobianResult last_J_;
