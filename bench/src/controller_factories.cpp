@@ -38,6 +38,7 @@ std::unique_ptr<ctrl::Controller> MakeArapController(const Scenario& s) {
   so.stall_min_progress = s.stop.stall_ratio;
   so.jacobian_every = std::max(1, s.servo.jacobian_every);
   so.jacobian_options = ControlLoopJacobianOptions();  // numeric: ARAP-SS style, see sim_jacobian.h
+  o.probe_jacobians = s.servo.probe_jacobians;
   o.planner = s.planner.mode;
   o.planner_targets = s.planner.targets;
   o.planner_switch_rmse = s.planner.switch_threshold;

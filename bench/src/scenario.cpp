@@ -125,6 +125,9 @@ void Describe(Ar& ar, ServoSpec& s) {
   ar.Field("damping", s.damping, InRange(0.0, 1e6));
   ar.Field("jacobian_every", s.jacobian_every, IntInRange(0, 100000));  // 0 = auto (see scenario.h)
   ar.Field("sim_stiffness_scale", s.sim_stiffness_scale, PositiveAtMost(1e6));
+  ar.Elements("probe_jacobians", s.probe_jacobians, yamlio::Check<std::string>([](const std::string& v) {
+                return (v.empty() || v == "sim") ? "a Jacobian variant other than sim" : "";
+              }));
 }
 
 template <class Ar>

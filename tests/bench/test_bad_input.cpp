@@ -159,6 +159,7 @@ std::vector<Row> Rows() {
       S("servo", "servo.gain=0", {"servo.gain = 0", "(0, 100]"}),
       S("servo", "servo.gain=1e3", {"servo.gain = 1e3"}),
       S("servo", "servo.axis_gains=[1,1,1,-1,1,1]", {"servo.axis_gains[3] = -1"}),
+      S("servo", "servo.probe_jacobians=[exact,sim]", {"servo.probe_jacobians[1] = sim"}),
       S("servo", "servo.axis_gains=[0,0,0,0,0,0]", {"servo.axis_gains", "at least one axis gain"}),
       S("servo", "servo.ramp=-1", {"servo.ramp = -1"}),
       S("servo", "servo.max_linear_speed=0", {"servo.max_linear_speed = 0"}),

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "softbench/arap/jacobian_probe.h"
+
 namespace sb::arap {
 
 void ArapOptions::Validate() const {
@@ -18,6 +20,11 @@ void ArapOptions::Validate() const {
   if (servo.jacobian == "sim" && !jacobian_factory)
     throw std::invalid_argument("servo.jacobian = sim: needs the bench's simulator Jacobian (no provider given)");
   servo.Validate("servo");
+  const std::vector<std::string> known = servo::JacobianNames();
+  for (size_t i = 0; i < probe_jacobians.size(); ++i)
+    if (probe_jacobians[i] == "sim" || std::find(known.begin(), known.end(), probe_jacobians[i]) == known.end())
+      throw std::invalid_argument(fmt::format("servo.probe_jacobians[{}] = {}: must be a Jacobian variant other than sim",
+                                              i, probe_jacobians[i]));
 }
 
 ArapController::ArapController(ArapOptions options) : opt_(std::move(options)) {
@@ -25,6 +32,8 @@ ArapController::ArapController(ArapOptions options) : opt_(std::move(options)) {
   wanted_ = opt_.planner_targets;
   std::sort(wanted_.begin(), wanted_.end());
 }
+
+ArapController::~ArapController() = default;
 
 void ArapController::Begin(const ctrl::EpisodeInfo& info) {
   opt_.Validate();
@@ -121,6 +130,9 @@ void ArapController::OnServoStart() {
     po.unwrap_on_stall = true;
   }
   if (opt_.planner != "none") planner_.emplace(*model_, targets, servoed_, po);
+  probe_.reset();
+  if (!opt_.probe_jacobians.empty())
+    probe_ = std::make_unique<JacobianProbe>(opt_.probe_jacobians, *model_, *partition_, opt_.servo);
   target_ = &*s_star_;
   target_index_ = 0;
   at_final_ = !planner_;
@@ -152,6 +164,17 @@ ctrl::Action ArapController::Act(double time) {
   d.Set("ms_jacobian", res.jacobian_ms);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   d.Set("ms_control", std::max(0.0, ms - res.jacobian_ms));  // planner + control law
+  // Diagnostics only, after the timed part: a probe's cost is not control cost.
+  if (probe_ && res.status != servo::ServoStatus::kNonFinite) {
+    const auto& sv = partition_->servoed;
+    Eigen::VectorXd e(3 * static_cast<Eigen::Index>(sv.size()));
+    for (size_t k = 0; k < sv.size(); ++k) e.segment<3>(3 * static_cast<Eigen::Index>(k)) = in.s->col(sv[k]) - target_->col(sv[k]);
+    servo::JacobianInput ji;
+    ji.s = in.s;
+    ji.R = in.R;
+    ji.X_WG = in.X_WG;
+    probe_->Evaluate(ji, e, res.twists, &d);
+  }
   last_stalled_ = res.status == servo::ServoStatus::kStalled;
   if (res.status == servo::ServoStatus::kNonFinite) throw std::runtime_error("servo: non-finite input");
   const double est = Estimate();

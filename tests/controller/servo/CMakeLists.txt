@@ -1,6 +1,6 @@
 softbench_add_test(test_servo
-  SOURCES test_arap.cpp test_arap_hessian.cpp test_jacobians.cpp test_partition_grasp.cpp test_control.cpp test_planner.cpp test_exact_solver.cpp test_supernodal_cholesky.cpp
-  LIBS softbench::servo)
+  SOURCES test_arap.cpp test_arap_hessian.cpp test_jacobians.cpp test_partition_grasp.cpp test_control.cpp test_planner.cpp test_exact_solver.cpp test_supernodal_cholesky.cpp test_jacobian_probe.cpp
+  LIBS softbench::servo softbench::arap)
 
 # Micro-benchmark (servo_bench) and its smoke run.
 add_executable(servo_bench servo_bench.cpp)

@@ -127,6 +127,10 @@ struct ServoSpec {
   /// (E for tet kinds, stretch and bend for mass-spring kinds) [-]; the stiffness-mismatch
   /// baseline (issue 7). The ground truth is never changed.
   double sim_stiffness_scale = 1.0;
+  /// arap controller, diagnostics only: these Jacobian variants are evaluated at the same
+  /// state every servo step beside `jacobian` (steps.csv columns sigma_min_<v>, sigma_max_<v>,
+  /// descent_<v>; controller/arap/include/softbench/arap/jacobian_probe.h). Not `sim`.
+  std::vector<std::string> probe_jacobians;
   bool operator==(const ServoSpec&) const = default;
 };
 

@@ -46,12 +46,19 @@ struct ArapOptions {
   std::vector<double> planner_targets;  ///< [s] along the initial path
   double planner_switch_rmse = 0.015;   ///< [m]
   JacobianFactory jacobian_factory;     ///< required when servo.jacobian = "sim"
+  /// Diagnostics only: Jacobian variants evaluated at the same state every servo step, beside
+  /// the one the control law uses (steps.csv columns sigma_min_<v>, sigma_max_<v>,
+  /// and descent_<v>; jacobian_probe.h). Empty: no extra columns.
+  std::vector<std::string> probe_jacobians;
   void Validate() const;                ///< throws std::invalid_argument naming the field
 };
+
+class JacobianProbe;
 
 class ArapController final : public ctrl::Controller {
  public:
   explicit ArapController(ArapOptions options);
+  ~ArapController() override;
 
   void Begin(const ctrl::EpisodeInfo& info) override;
   void OnGrasp(const ctrl::Grasp& grasp) override;
@@ -95,6 +102,7 @@ class ArapController final : public ctrl::Controller {
   int target_index_ = 0;
   bool at_final_ = true;
   bool last_stalled_ = false;
+  std::unique_ptr<JacobianProbe> probe_;
 };
 
 }  // namespace sb::arap
