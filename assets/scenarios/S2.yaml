@@ -1,10 +1,16 @@
 name: S2
-description: "Thick A4 paper: curved down -> curved up against gravity, no plan (the paper Jacobian fails, as in the paper)"
-# Paper §VII-E: the flat sheet is a singular shape; going down -> up against gravity the paper's
-# controller cannot pass it. Here the `paper` Jacobian stalls short of s* (seed 1, ci settings:
-# true RMSE 23.4 -> 6.1 mm, 74 %). Finding: the `exact` Jacobian does pass it on the Bullet sheet
-# (converges; also with twice the bend and compression, translate 0.07 / rotate 0.9: 32.2 -> 2.1 mm,
-# and, last session, with E 1e5 and 2e4), so the suites gate the expected failure on S2-paper only.
+description: "Thick A4 paper, compressed into an arch: curved down -> curved up against gravity, no plan (the paper's singular passage)"
+# Paper §VII-E: the flat sheet is a singular shape; going from curved down to curved up against
+# gravity its controller cannot pass it without intermediate targets (S3). Here the grippers'
+# rotation about y goes from +0.6 rad (initial) through 0 (edges level: the flat passage) to
+# -0.6 rad (desired). Measured (docs/singular-shapes.md): sigma_min of the exact J_sp stays within
+# 0.057-0.064 along the whole passage (0.061 at the start), with and without gravity, so the
+# passage is not singular for this sheet, and the exact Jacobian passes it and converges. The
+# paper's Jacobian stops short of the flat passage (edges still at +0.25 rad, true RMSE ~6 mm)
+# where its command, judged by the exact Jacobian, no longer reduces the error: its failure is
+# its Jacobian's error, not the singularity, and near the threshold it is seed dependent.
+# Gate (assets/suites/*.yaml): the singular passage itself, S2 with `exact` must converge;
+# S2 with `paper` is recorded.
 seed: 42
 object: {kind: paper, size: [0.297, 0.21, 0.002], position: [0, 0, 0.25], surface_facing: up}
 lattice: {nodes: [8, 8, 3]}

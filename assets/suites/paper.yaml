@@ -21,12 +21,13 @@ episodes:
   - {scenario: T3.3.yaml}
   - {scenario: T3.4.yaml}
   - {scenario: S1.yaml}
-  # S2 (curved down -> up against gravity, no plan): the paper's Jacobian must fail as in the
-  # paper (true shape: final > 5 mm and < 90 % reduction; measured seed 1: 23.4 -> 6.1 mm, 74 %).
-  # Finding: the exact ARAP Jacobian drives the Bullet sheet through the flat shape (also with
-  # twice the bend/compression, E 1e5 / 2e4): recorded, not gated — see assets/scenarios/S2.yaml.
-  - {scenario: S2.yaml, name: S2-paper, set: ["servo.jacobian=paper"], gates: {status: [converged], max_final_shape_rmse: 0.005, min_reduction: 0.9, expect_failure: true}}
-  - {scenario: S2.yaml, name: S2-exact, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
+  # S2 (curved down -> up against gravity, no plan): the gate is the paper's singular passage,
+  # which a correct Jacobian must pass: S2 with `exact` converges (measured seed 1: 23.4 -> 2.0 mm).
+  # S2 with `paper` is recorded, not gated: it stops short of the flat passage at ~6 mm, just
+  # above the threshold, because its Jacobian's command stops reducing the error there (seed 1
+  # stalled at 6.1 mm, seed 2 converged at 4.8 mm); see assets/scenarios/S2.yaml.
+  - {scenario: S2.yaml, name: S2-paper, set: ["servo.jacobian=paper"], gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
+  - {scenario: S2.yaml, name: S2-exact, set: ["servo.jacobian=exact"]}
   - {scenario: S3.yaml}
   # C1-arapss is the comparison baseline (surface-only numeric Jacobian): recorded, not gated.
   - {scenario: C1.yaml, name: C1-arapss, gates: {status: [converged, stalled, diverged, tracking_lost], max_final_shape_rmse: 0, min_reduction: 0}}
