@@ -7,18 +7,41 @@
 #include <functional>
 
 #include "softbench/bench/results_io.h"
+#include "softbench/bench/scenario.h"
 #include "softbench/bench/suite.h"
 
 using namespace sb::bench;
 namespace fs = std::filesystem;
 
 TEST_CASE("shipped suites load and reference existing scenarios", "[bench][suite]") {
-  for (const char* name : {"ci", "paper"}) {
+  for (const char* name : {"ci", "paper", "paper-protocol"}) {
     INFO(name);
     const SuiteSpec s = LoadSuite(std::string(SOFTBENCH_ASSETS_DIR) + "/suites/" + name + ".yaml");
     CHECK(s.episodes.size() >= 18);
     for (const auto& e : s.episodes) CHECK(fs::exists(e.scenario));
   }
+}
+
+TEST_CASE("paper-protocol: the paper's gains and the time-cap rule on every episode", "[bench][suite]") {
+  const SuiteSpec s = LoadSuite(std::string(SOFTBENCH_ASSETS_DIR) + "/suites/paper-protocol.yaml");
+  int paper = 0, exact = 0;
+  for (const auto& e : s.episodes) {
+    INFO(e.name);
+    std::vector<Override> ov;
+    for (const auto& x : s.set) ov.push_back(ParseOverride(x));
+    for (const auto& x : e.set) ov.push_back(ParseOverride(x));
+    const Scenario sc = LoadScenario(e.scenario, ov);
+    // k_p 0.1 for full shape servoing, 0.05 for partial (a servoed region smaller than the lattice).
+    CHECK(sc.servo.gain == Approx(sc.servo.region.kind == "full" ? 0.1 : 0.05));
+    // stop.duration = ramp + 5 / k_p (the rule stated in the suite file).
+    CHECK(sc.stop.duration == Approx(sc.servo.ramp + 5.0 / sc.servo.gain));
+    CHECK(sc.sim.control_rate == 30.0);
+    paper += sc.servo.jacobian == "paper";
+    exact += sc.servo.jacobian == "exact";
+  }
+  // Every task with both Jacobians side by side.
+  CHECK(paper == exact);
+  CHECK(paper >= 16);
 }
 
 TEST_CASE("gates: status and final error", "[bench][suite]") {
