@@ -19,7 +19,7 @@ if [ "$fuzz_runs" != 0 ]; then
   FUZZ_RUNS=$fuzz_runs bash scripts/fuzz.sh 300 || fuzz_status=$?
   echo "test.sh: fuzz build + run took $(( $(date +%s) - t0 )) s, status $fuzz_status"
 fi
-# Pinned for bit-stable, fast software rendering on 2 cores (notes: render-pcl-solvers.md §1.6).
+# Pinned for bit-stable, fast software rendering on 2 cores (engine/render/README.md).
 export GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=0
 cd build
 test_status=0

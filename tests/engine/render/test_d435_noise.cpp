@@ -236,7 +236,7 @@ TEST_CASE("noise off is the identity, options are validated by name", "[render][
 }
 
 TEST_CASE("slanted planes: noise grows and fill drops towards grazing angles", "[render][noise]") {
-  // Notes §1.8 (424×240, 1 m): fill 99.6 / 99.6 / 75.4 / 58.2 % and RMS 8.5 / 15.5 / 25 / 37 mm
+  // Measured on this renderer (424×240, 1 m): fill 99.6 / 99.6 / 75.4 / 58.2 % and RMS 8.5 / 15.5 / 25 / 37 mm
   // at 30 / 60 / 70 / 80°. The ordering is the robust property; the numbers are to calibrate.
   const CameraIntrinsics K = CameraIntrinsics::D435_424x240();
   const TriangleMesh plane = MakePlane(30, 30);
