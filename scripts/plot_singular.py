@@ -2,7 +2,7 @@
 """S2's singular passage: how each Jacobian variant sees the path from curved down to curved up.
 
 Reads episode folders run with the arap controller's Jacobian probes
-(`--set "servo.probe_jacobians=[...]"`, controller/arap/src/jacobian_probe.h), i.e. steps.csv
+(`--set "servo.probe_jacobians=[...]"`, controller/arap/include/softbench/arap/jacobian_probe.h), i.e. steps.csv
 columns sigma_min_<v> and descent_<v> beside jacobian_sigma_min (the variant that drives), plus
 scenario.resolved.yaml (servo.jacobian, sim.gravity) and summary.json. The path coordinate is
 the left gripper's rotation about the world y axis from its rest pose, 2·atan2(q_y, q_w) from
