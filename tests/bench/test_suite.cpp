@@ -24,7 +24,7 @@ TEST_CASE("shipped suites load and reference existing scenarios", "[bench][suite
 
 TEST_CASE("paper-protocol: the paper's gains and the time-cap rule on every episode", "[bench][suite]") {
   const SuiteSpec s = LoadSuite(std::string(SOFTBENCH_ASSETS_DIR) + "/suites/paper-protocol.yaml");
-  int paper = 0, exact = 0;
+  int paper = 0, exact = 0, centred = 0;
   for (const auto& e : s.episodes) {
     INFO(e.name);
     std::vector<Override> ov;
@@ -38,9 +38,11 @@ TEST_CASE("paper-protocol: the paper's gains and the time-cap rule on every epis
     CHECK(sc.sim.control_rate == 30.0);
     paper += sc.servo.jacobian == "paper";
     exact += sc.servo.jacobian == "exact";
+    centred += sc.servo.jacobian == "paper-centred";
   }
-  // Every task with both Jacobians side by side.
+  // Every task with the three Jacobians side by side.
   CHECK(paper == exact);
+  CHECK(centred == paper);
   CHECK(paper >= 16);
 }
 
