@@ -44,7 +44,13 @@ TEST_CASE("RunStages times every stage on the synthetic sheet", "[perf]") {
     CHECK(std::isfinite(r.t.cpu_ms));
     CHECK(std::isfinite(r.t.wall_ms));
     CHECK(r.t.reps == 1);
-    if (r.stage.rfind("jacobian_", 0) == 0) CHECK(r.note.empty());  // status ok
+    if (r.stage.rfind("jacobian_", 0) == 0) {
+      // Status ok: the note is empty or only names the exact Jacobian's H_rr factorisation (a
+      // non-ok status would come first: "singular", "not_converged", ...).
+      const std::string first = r.note.substr(0, r.note.find(','));
+      CHECK((first.empty() || first.rfind("supernodal", 0) == 0 || first.rfind("simplicial", 0) == 0 ||
+             first.rfind("cholmod", 0) == 0 || first.rfind("dense", 0) == 0));
+    }
   }
   // nn_grid / nn_kdtree: the same nearest-neighbour workload on the grid and on nanoflann.
   const std::vector<std::string> stages = {"filter",  "icp",       "correspondences", "nn_grid", "nn_kdtree",
