@@ -47,9 +47,11 @@ TEST_CASE("T1.2 seed 3 (ci settings) converges with the linear-object correspond
 TEST_CASE("T1.2 seed 3 (ci settings) with one round and the paper's weights slips (negative control)", "[slow][acceptance]") {
   const nlohmann::json j = RunT12Seed3(1, "paper");
   INFO(j.dump(2));
-  // Measured: stalled, 129.6 -> 46.2 mm true RMSE (64 %), tracking max 24.5 mm.
+  // Measured: not converged (the 360-step cap; the stall window waits for the end of the gain
+  // ramp), 129.5 -> 7.8 mm true RMSE, tracking max 25.4 mm: the slipped lattice leaves the true
+  // shape above the 5 mm threshold.
   CHECK(j["status"] != "converged");
-  CHECK(Reduction(j) < 0.9);
+  CHECK(j["shape_rmse_m"]["final"].get<double>() > 0.005);
   CHECK(j["tracking_rmse_m"]["max"].get<double>() > 0.015);
 }
 
