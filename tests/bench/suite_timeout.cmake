@@ -1,13 +1,14 @@
 # ctest: a suite passes its per-episode `timeout` to `softbench run --timeout`, so an episode
 # over the cap ends itself with status "timeout" (partial steps.csv and summary kept) instead
 # of being killed into an "error" cell. Negative control: the same suite gated on
-# "converged" must fail (exit 1), so the first check cannot pass by accident.
+# "converged" must fail (exit 1), so the first check cannot pass by accident. The episode cannot
+# end on its own within the cap: 60 s of servoing toward a 0.1 mm threshold, no stall rule.
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 foreach(kind timeout converged)
   file(WRITE ${OUT}/${kind}.yaml "name: timeout-${kind}
 seeds: [1]
-set: [\"stop.duration=12\", \"object.surface_samples=300\", \"sim.dt=0.016666666666666666\"]
+set: [\"stop.duration=60\", \"stop.threshold=0.0001\", \"stop.stall_window=1000\", \"object.surface_samples=300\", \"sim.dt=0.016666666666666666\"]
 gates: {status: [${kind}], max_final_shape_rmse: 0, min_reduction: 0}
 timeout: 2
 episodes:
