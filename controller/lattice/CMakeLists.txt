@@ -2,6 +2,7 @@
 add_library(softbench_lattice
   src/lattice.cpp
   src/arap.cpp
+  src/fixed_elimination.cpp
   src/rotation_fit.cpp
   src/sparse_backend.cpp
   src/sparse_backend_suitesparse.cpp

@@ -85,44 +85,22 @@ const char* ToString(ArapStatus s) {
 ArapSolver::ArapSolver(const LatticeModel& model, std::vector<int> fixed_nodes)
     : model_(&model), fixed_(std::move(fixed_nodes)) {
   const int nl = model.NumNodes();
-  std::vector<int> fixed_slot(nl, -1);
+  std::vector<char> seen(nl, 0);
   for (int k = 0; k < static_cast<int>(fixed_.size()); ++k) {
     const int n = fixed_[k];
     if (n < 0 || n >= nl)
       InvalidArgument("arap.fixed_nodes[" + std::to_string(k) + "]", n,
                       "must be a node index in [0, " + std::to_string(nl) + ")");
-    if (fixed_slot[n] >= 0)
+    if (seen[n])
       InvalidArgument("arap.fixed_nodes[" + std::to_string(k) + "]", n, "duplicate fixed node");
-    fixed_slot[n] = k;
+    seen[n] = 1;
   }
-  free_slot_.assign(nl, -1);
-  for (int i = 0; i < nl; ++i) {
-    if (fixed_slot[i] < 0) {
-      free_slot_[i] = static_cast<int>(free_.size());
-      free_.push_back(i);
-    }
-  }
-  const int nf = static_cast<int>(free_.size());
-  const int nk = static_cast<int>(fixed_.size());
-  const Eigen::SparseMatrix<double>& L = model.Laplacian();
-  std::vector<Eigen::Triplet<double>> tff, tfk;
-  for (int c = 0; c < L.outerSize(); ++c) {
-    for (Eigen::SparseMatrix<double>::InnerIterator it(L, c); it; ++it) {
-      const int r = static_cast<int>(it.row()), col = static_cast<int>(it.col());
-      if (free_slot_[r] < 0) continue;
-      if (free_slot_[col] >= 0) tff.emplace_back(free_slot_[r], free_slot_[col], it.value());
-      else tfk.emplace_back(free_slot_[r], fixed_slot[col], it.value());
-    }
-  }
-  L_fk_.resize(nf, nk);
-  L_fk_.setFromTriplets(tfk.begin(), tfk.end());
-  if (nf == 0) {
+  elim_.Analyze(model.Laplacian(), fixed_);
+  if (elim_.NumFree() == 0) {
     ok_ = true;
     return;
   }
-  Eigen::SparseMatrix<double> L_ff(nf, nf);
-  L_ff.setFromTriplets(tff.begin(), tff.end());
-  ldlt_.compute(L_ff);
+  ldlt_.compute(elim_.FreeBlock(model.Laplacian()));
   // A component with no fixed node leaves L_ff singular; SimplicialLDLT may "succeed" with a
   // zero pivot, so also check the pivots.
   ok_ = ldlt_.info() == Eigen::Success &&
@@ -156,20 +134,22 @@ ArapSolveResult ArapSolver::Solve(const Points& fixed_positions, Points* s, Rota
     result.status = ArapStatus::kNonFinite;
     return result;
   }
-  const int nf = static_cast<int>(free_.size());
+  const int nf = elim_.NumFree();
+  const std::vector<int>& free_nodes = elim_.Free();
   if (nf == 0) {
     ComputeRotations(model, *s, &Rs);
     return result;
   }
   // Fixed part of the right-hand side, −L_fk s_k, is constant across iterations.
-  const Eigen::MatrixXd rhs_fixed = -(L_fk_ * fixed_positions.transpose());  // nf×3
+  Eigen::MatrixXd rhs_fixed;  // nf×3
+  elim_.FixedRhs(model.Laplacian(), fixed_positions, &rhs_fixed);
   Points b;
   Eigen::MatrixXd rhs(nf, 3), x(nf, 3);
   result.status = ArapStatus::kMaxIterations;
   for (int it = 0; it < options.max_iterations; ++it) {
     ComputeRotations(model, *s, &Rs);
     ArapRhs(model, Rs, &b);
-    for (int a = 0; a < nf; ++a) rhs.row(a) = b.col(free_[a]).transpose() + rhs_fixed.row(a);
+    for (int a = 0; a < nf; ++a) rhs.row(a) = b.col(free_nodes[a]).transpose() + rhs_fixed.row(a);
     x = ldlt_.solve(rhs);
     // Check before writing back, so a failed iteration leaves the last finite iterate in s.
     if (!x.allFinite()) {
@@ -180,8 +160,8 @@ ArapSolveResult ArapSolver::Solve(const Points& fixed_positions, Points* s, Rota
     double change = 0.0;
     for (int a = 0; a < nf; ++a) {
       const Vec3 p = x.row(a).transpose();
-      change = std::max(change, (p - s->col(free_[a])).norm());
-      s->col(free_[a]) = p;
+      change = std::max(change, (p - s->col(free_nodes[a])).norm());
+      s->col(free_nodes[a]) = p;
     }
     result.iterations = it + 1;
     result.last_change = change;

@@ -158,45 +158,12 @@ void LatticeFitter::SetKnownNodes(const std::vector<int>& nodes) {
 }
 
 void LatticeFitter::Analyze() {
-  const int nl = model_->NumNodes();
-  slot_.assign(nl, 0);
-  for (size_t k = 0; k < known_.size(); ++k) slot_[known_[k]] = -static_cast<int>(k) - 1;
-  free_.clear();
-  for (int i = 0; i < nl; ++i)
-    if (slot_[i] >= 0) {
-      slot_[i] = static_cast<int>(free_.size());
-      free_.push_back(i);
-    }
-  const int nf = static_cast<int>(free_.size());
-  // Free×free pattern, and the maps from A_'s value array.
-  std::vector<Eigen::Triplet<double>> trip;
-  ff_pos_.assign(A_.nonZeros(), -1);
-  fk_.clear();
-  for (int c = 0; c < nl; ++c)
-    for (int p = A_.outerIndexPtr()[c]; p < A_.outerIndexPtr()[c + 1]; ++p) {
-      const int r = A_.innerIndexPtr()[p];
-      if (slot_[r] < 0) continue;
-      if (slot_[c] >= 0) trip.emplace_back(slot_[r], slot_[c], 1.0);
-      else fk_.push_back({slot_[r], -slot_[c] - 1, p});
-    }
-  A_ff_.resize(nf, nf);
-  A_ff_.setFromTriplets(trip.begin(), trip.end());
-  A_ff_.makeCompressed();
-  for (int c = 0; c < nl; ++c) {
-    if (slot_[c] < 0) continue;
-    for (int p = A_.outerIndexPtr()[c]; p < A_.outerIndexPtr()[c + 1]; ++p) {
-      const int r = A_.innerIndexPtr()[p];
-      if (slot_[r] < 0) continue;
-      const int fc = slot_[c], fr = slot_[r];
-      const int* inner = A_ff_.innerIndexPtr();
-      const int* it = std::lower_bound(inner + A_ff_.outerIndexPtr()[fc], inner + A_ff_.outerIndexPtr()[fc + 1], fr);
-      ff_pos_[p] = static_cast<int>(it - inner);
-    }
-  }
+  elim_.Analyze(A_, known_);
+  const int nf = elim_.NumFree();
   rhs_.resize(nf, 3);
   x_.resize(nf, 3);
   rhs_known_.resize(nf, 3);
-  analyzed_ = nf == 0 || solver_->Analyze(A_ff_);
+  analyzed_ = nf == 0 || solver_->Analyze(elim_.FreeBlock());
 }
 
 double LatticeFitter::Rotations(const Points& s, bool warm, bool energy, lattice::Rotations* R) {
@@ -310,7 +277,8 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const lattice::LatticeModel& m = *model_;
-  const int nl = m.NumNodes(), nk = static_cast<int>(known_.size()), nf = static_cast<int>(free_.size());
+  const int nl = m.NumNodes(), nk = static_cast<int>(known_.size()), nf = elim_.NumFree();
+  const std::vector<int>& free_nodes = elim_.Free();
   const int na = static_cast<int>(matched.size());
   SB_CHECK(s && R && s->cols() == nl);
   SB_CHECK(targets.cols() >= na);
@@ -371,12 +339,8 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   }
   // Known nodes: write them into s, move their columns to the right-hand side.
   for (int k = 0; k < nk; ++k) s->col(known_[k]) = known_positions.col(k);
-  rhs_known_.setZero();
-  for (const auto& f : fk_) rhs_known_.row(f[0]) -= Av[f[2]] * known_positions.col(f[1]).transpose();
-  double* Affv = A_ff_.valuePtr();
-  for (int p = 0; p < A_.nonZeros(); ++p)
-    if (ff_pos_[p] >= 0) Affv[ff_pos_[p]] = Av[p];
-  if (nf > 0 && !solver_->Factorize(A_ff_)) {
+  elim_.FixedRhs(A_, known_positions, &rhs_known_);
+  if (nf > 0 && !solver_->Factorize(elim_.FreeBlock(A_))) {
     res.status = FitStatus::kSolveFailed;
     res.factor_ms = MsSince(t0);
     return res;
@@ -405,7 +369,7 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
   res.status = FitStatus::kNotConverged;
   for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
     for (int a = 0; a < nf; ++a) {
-      const int i = free_[a];
+      const int i = free_nodes[a];
       // b_i = Σ_j (w_ij/2)(γ_i R_i + γ_j R_j) e^u_ij (symmetric), γ_i Σ_j (w_ij/2)(R_i + R_j) e^u_ij
       // (paper); both parts were formed by Rotations (nb_: the R_j terms, own_: R_i Σ_j e^u_ij).
       const double* nb = nb_.col(i).data();
@@ -424,7 +388,7 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
     }
     // x_ = g(s): the plain flip-flop step; its length is the fixed-point residual.
     double change2 = 0.0;
-    for (int a = 0; a < nf; ++a) change2 = std::max(change2, (x_.row(a).transpose() - s_new_.col(free_[a])).squaredNorm());
+    for (int a = 0; a < nf; ++a) change2 = std::max(change2, (x_.row(a).transpose() - s_new_.col(free_nodes[a])).squaredNorm());
     res.iterations = it + 1;
     res.last_change = std::sqrt(change2);
     // Distance to the fixed point: the flip-flop contracts linearly, so with the step ratio
@@ -449,17 +413,17 @@ LatticeFitResult LatticeFitter::Fit(const std::vector<int>& matched, const Point
       for (int a = 0; a < nf; ++a)
         for (int d = 0; d < 3; ++d) {
           const double g = x_(a, d);
-          aa_g_(3 * a + d) = g, aa_f_(3 * a + d) = g - s_new_(d, free_[a]);
+          aa_g_(3 * a + d) = g, aa_f_(3 * a + d) = g - s_new_(d, free_nodes[a]);
         }
       if (anderson_.Extrapolate(aa_g_, aa_f_, &aa_x_)) {
-        for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = aa_x_.segment<3>(3 * a);
+        for (int a = 0; a < nf; ++a) s_new_.col(free_nodes[a]) = aa_x_.segment<3>(3 * a);
         E = Rotations(s_new_, warm_it, true, R) + DataEnergy(matched, targets, s_new_);
         accelerated = E < E_prev;
         if (!accelerated) anderson_.Restart();
       }
     }
     if (!accelerated) {
-      for (int a = 0; a < nf; ++a) s_new_.col(free_[a]) = x_.row(a).transpose();
+      for (int a = 0; a < nf; ++a) s_new_.col(free_nodes[a]) = x_.row(a).transpose();
       // Without the energy stop or Anderson, E is only reported: summed on the last iteration.
       const bool last = small || it + 1 == options_.max_iterations;
       E = Rotations(s_new_, warm_it, need_e || last, R) + (need_e ? DataEnergy(matched, targets, s_new_) : 0.0);

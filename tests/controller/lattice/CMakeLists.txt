@@ -1,1 +1,1 @@
-softbench_add_test(test_lattice SOURCES test_lattice.cpp LIBS softbench::lattice)
+softbench_add_test(test_lattice SOURCES test_lattice.cpp test_fixed_elimination.cpp LIBS softbench::lattice)

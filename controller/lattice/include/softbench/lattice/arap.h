@@ -9,6 +9,7 @@
 #include <Eigen/SparseCholesky>
 #include <vector>
 
+#include "softbench/lattice/fixed_elimination.h"
 #include "softbench/lattice/lattice.h"
 
 namespace sb::lattice {
@@ -41,7 +42,8 @@ struct ArapSolveResult {
 };
 
 /// Pure-ARAP solve with a fixed set of known ("handle") nodes: minimises E(s) over the other
-/// nodes by flip-flop (rotations by SVD, then the linear solve L_ff s_f = b_f − L_fk s_k).
+/// nodes by flip-flop (rotations by SVD, then the linear solve L_ff s_f = b_f − L_fk s_k,
+/// fixed_elimination.h).
 /// The factorisation of L_ff is done once in the constructor and reused.
 /// Precondition: every connected component of the lattice has at least one fixed node
 /// (otherwise L_ff is singular: kFactorizationFailed).
@@ -56,13 +58,12 @@ class ArapSolver {
                         const ArapSolveOptions& options = {}) const;
 
   const std::vector<int>& FixedNodes() const { return fixed_; }
-  const std::vector<int>& FreeNodes() const { return free_; }
+  const std::vector<int>& FreeNodes() const { return elim_.Free(); }
 
  private:
   const LatticeModel* model_;
-  std::vector<int> fixed_, free_;
-  std::vector<int> free_slot_;  // node -> row in the free system, or -1
-  Eigen::SparseMatrix<double> L_fk_;
+  std::vector<int> fixed_;
+  FixedElimination elim_;  // L_ff (factored in ldlt_) and the coupling −L_fk s_k
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
   bool ok_ = false;
 };

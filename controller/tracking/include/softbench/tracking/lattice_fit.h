@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "softbench/lattice/arap.h"
+#include "softbench/lattice/fixed_elimination.h"
 #include "softbench/lattice/lattice.h"
 #include "softbench/lattice/sparse_backend.h"
 #include "softbench/tracking/anderson.h"
@@ -142,12 +143,11 @@ class LatticeFitter {
 
   const lattice::LatticeModel* model_;
   LatticeFitOptions options_;
-  std::vector<int> known_, free_, slot_;  // slot_[i]: row in the free system, or −(k+1) for known k
-  Eigen::SparseMatrix<double> A_, A_ff_;  // full nl×nl and free×free, pattern of L
+  std::vector<int> known_;
+  Eigen::SparseMatrix<double> A_;          // full nl×nl, pattern of L
+  lattice::FixedElimination elim_;         // the free block of A_ and the known-node coupling
   std::vector<int> edge_pos_, diag_pos_;  // value index in A_ of CSR edge e / diagonal i
   std::vector<std::array<int, 16>> tet_pos_;
-  std::vector<int> ff_pos_;                 // value index in A_ -> in A_ff_ (or −1)
-  std::vector<std::array<int, 3>> fk_;      // (free row, known slot, value index in A_)
   std::unique_ptr<SparseSolver> solver_;
   bool analyzed_ = false;
   std::vector<int> component_;  // connected component of each node (pruned lattices may split)
