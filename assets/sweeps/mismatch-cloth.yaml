@@ -10,7 +10,7 @@ seeds: [1]
 # - servo.jacobian_every=60 for the sim cells only (2 s between recomputations instead of the
 #   auto 20): one recomputation is 1 + 12 m = 25 settles (~75 s wall on the loaded 2-core
 #   machine), so the auto rate would cost ~20 min per cell. The ARAP cells recompute every frame.
-set: ["stop.duration=12", "object.surface_samples=600", "sim.dt=0.016666666666666666", "stop.threshold=0.0035",
+set: ["stop.duration=12", "object.surface_samples=600", "sim.dt=0.016666666666666666",
       "object.mass_damping=25"]
 zip:
   # Cheap ARAP cells and the matched model first, so a cut-short run still has the anchors.
