@@ -6,8 +6,9 @@
 
 Scans the tracked text files under ROOT (default: the repository this script is in; without
 git, every file) and reports, one line per finding as FILE:LINE: what:
-  - a reference outside the repository: `../shared/`, DESIGN.md, CONVENTIONS.md, a notes
-    folder or "notes §N" section, an absolute /work/ path;
+  - a reference outside the repository: a relative path that climbs above ROOT, an upper-case
+    document name (NAME.md) no tracked file has, a section reference ("NAME §N") to a document
+    the repository does not hold, an absolute path in prose outside the system folders;
   - a path that names a file inside the repository which does not exist (tokens such as
     `controller/servo/src/control.cpp`, resolved against ROOT, the referring file's folder and
     the include/ folders; #include lines are left to the compiler);
@@ -29,13 +30,41 @@ TOP_DIRS = ("common", "engine", "controller", "bench", "assets", "tests", "resul
             "scripts", "docs", "fuzz", "cmake", ".ci")
 FILE_EXT = r"(?:md|h|hpp|cpp|py|yaml|yml|cmake|sh|sbatch|png|txt|json|supp|dict)"
 
-OUTSIDE = [
-    (re.compile(r"\.\./shared/"), "reference outside the repository (../shared/)"),
-    (re.compile(r"\b(?:DESIGN|CONVENTIONS)(?:\.md\b|\s*§)"), "reference to a document outside the repository"),
-    (re.compile(r"\bnotes/[\w.-]+\.md\b"), "reference to a notes file outside the repository"),
-    (re.compile(r"\bnotes §\s*\d"), "reference to a section of notes outside the repository"),
-    (re.compile(r"(?<![\w.])/work/"), "absolute path outside the repository"),
-]
+# A relative path that climbs out (resolved against the referring file's folder).
+CLIMB = re.compile(r"(?<![\w/.])((?:\.\./)+[\w.+-]+(?:/[\w.+-]+)*)")
+# A project document named without a folder (upper-case by convention: README.md, PLAN.md);
+# it must be the name of some tracked file. Lower-case names are outputs (summary.md).
+BARE_DOC = re.compile(r"(?<![\w/.-])([A-Z][A-Z0-9_-]+\.md)\b")
+# "NAME §N": a numbered section of a document; NAME must be a tracked document (stem or name).
+SECTION = re.compile(r"\b([\w.-]+)\s*§\s*\d")
+# An absolute path written as prose (after a space, a backtick or a parenthesis, not inside a
+# code string or after a ${VAR}); only the system's own folders are expected.
+ABSOLUTE = re.compile(r"(?:^|(?<=[\s`(]))/([\w.-]+)/")
+SYSTEM_DIRS = {"usr", "etc", "tmp", "dev", "proc", "sys", "bin", "sbin", "opt", "var", "lib", "lib64", "run"}
+
+
+def outside_refs(root, rel, line, doc_names):
+    """What in `line` points outside the repository (list of messages)."""
+    out = []
+    here = os.path.dirname(rel)
+    for m in CLIMB.finditer(line):
+        p = os.path.normpath(os.path.join(root, here, m.group(1)))
+        if not p.startswith(root + os.sep):
+            out.append(f"relative path that leaves the repository ({m.group(1)})")
+    for m in BARE_DOC.finditer(line):
+        if m.group(1) not in doc_names:
+            out.append(f"names a document the repository does not have ({m.group(1)})")
+    for m in SECTION.finditer(line):
+        name = m.group(1)
+        if name not in doc_names and name + ".md" not in doc_names and not name.lower().startswith("paper"):
+            out.append(f"section of a document the repository does not have ({name} §)")
+    for m in ABSOLUTE.finditer(line):
+        in_string = not is_doc(rel) and line[: m.start()].count('"') % 2 == 1  # test data, messages
+        if m.group(1) not in SYSTEM_DIRS and not in_string:
+            out.append(f"absolute path outside the repository (/{m.group(1)}/)")
+    return out
+
+
 # in every file, comments included (documentation gets the stricter DIARY list)
 HISTORY = [
     (re.compile(r"\bsessions?\b", re.I), "work-period word"),
@@ -110,7 +139,8 @@ def check(root):
     root = os.path.abspath(root)
     files = tracked_files(root)
     inc = include_roots(root, files)
-    me = "scripts/check_references.py"  # its own patterns and planted examples
+    doc_names = {os.path.basename(f) for f in files if f.endswith(".md")}
+    me = "scripts/check_references.py"  # its own planted examples
     findings = []
     for rel in files:
         if not rel.endswith(TEXT_EXT) or rel == me:
@@ -123,11 +153,10 @@ def check(root):
             continue
         doc = is_doc(rel)
         for n, line in enumerate(lines, 1):
-            outside = False
-            for rx, what in OUTSIDE:
-                if rx.search(line):
-                    findings.append(f"{rel}:{n}: {what}: {line.strip()[:120]}")
-                    outside = True
+            found_outside = outside_refs(root, rel, line, doc_names)
+            for what in found_outside:
+                findings.append(f"{rel}:{n}: {what}: {line.strip()[:120]}")
+            outside = bool(found_outside)
             if not doc:
                 for rx, what in HISTORY:
                     m = rx.search(line)
@@ -170,19 +199,20 @@ def self_test():
             "Measured in session 4 by the tracking helper (issue #4).\n")
         put("docs/math.md", "Valid: `common/include/softbench/common/geometry.h`, `../docs/README.md`.\n"
             "Gone: `controller/servo/src/no_such_file.cpp`.\n")
-        put("engine/sim/src/world.cpp", "// why: ../shared/notes/bullet-ground-truth.md (notes §3.2)\n"
-            "// and DESIGN.md §3\n// see CONVENTIONS §14\n// measured in session 5 (issue 4); realsense-ros issue #2788\n#include \"softbench/sim/not_checked.h\"\n")
+        put("engine/sim/src/world.cpp", "// why: ../../../../lab/plan.md (lab §3.2)\n"
+            "// and PLAN.md §3\n// see STYLE §14; docs/math.md §2 and paper §V-A pass\n// measured in session 5 (issue 4); realsense-ros issue #2788\n// data in /srv/lab/x.csv, not /usr/share\n#include \"softbench/sim/not_checked.h\"\n")
         found = check(d)
         expect = [
             ("docs/README.md:3:", "work-period word 'session'"),
             ("docs/README.md:3:", "who-did-the-work word 'helper'"),
             ("docs/README.md:3:", "issue number 'issue #4'"),
             ("docs/math.md:2:", "does not exist: controller/servo/src/no_such_file.cpp"),
-            ("engine/sim/src/world.cpp:1:", "(../shared/)"),
-            ("engine/sim/src/world.cpp:1:", "notes file outside"),
-            ("engine/sim/src/world.cpp:1:", "section of notes outside"),
-            ("engine/sim/src/world.cpp:2:", "document outside the repository"),
-            ("engine/sim/src/world.cpp:3:", "document outside the repository"),
+            ("engine/sim/src/world.cpp:1:", "leaves the repository"),
+            ("engine/sim/src/world.cpp:1:", "section of a document the repository does not have (lab"),
+            ("engine/sim/src/world.cpp:2:", "document the repository does not have (PLAN.md)"),
+            ("engine/sim/src/world.cpp:2:", "section of a document the repository does not have (PLAN.md"),
+            ("engine/sim/src/world.cpp:3:", "section of a document the repository does not have (STYLE"),
+            ("engine/sim/src/world.cpp:5:", "absolute path outside the repository (/srv/)"),
             ("engine/sim/src/world.cpp:4:", "work-period word 'session'"),
             ("engine/sim/src/world.cpp:4:", "issue number 'issue 4'"),
         ]
