@@ -16,7 +16,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Loader and formatting helpers, run once per interpreter (kept for the process lifetime).
+// Loader and formatting functions, run once per interpreter (kept for the process lifetime).
 constexpr const char* kHelpers = R"PY(
 import importlib.util, inspect, os, re, sys, traceback
 
@@ -69,15 +69,15 @@ def format_exception(etype, value, tb):
     return "".join(traceback.format_exception(etype, value, tb))
 )PY";
 
-py::dict& Helpers() {  // GIL held; the GIL serialises the first call
-  static py::dict* helpers = nullptr;
-  if (!helpers) {
+py::dict& LoaderFunctions() {  // GIL held; the GIL serialises the first call
+  static py::dict* functions = nullptr;
+  if (!functions) {
     auto* d = new py::dict();  // never destroyed: it would outlive an interpreter shutdown
     (*d)["__builtins__"] = py::module_::import("builtins");
     py::exec(kHelpers, *d);
-    helpers = d;
+    functions = d;
   }
-  return *helpers;
+  return *functions;
 }
 
 // "TypeError: message" and the formatted traceback of a caught Python exception.
@@ -87,7 +87,7 @@ std::pair<std::string, std::string> Describe(py::error_already_set& e) {
     problem = py::str(e.type().attr("__name__"));
     const std::string msg = py::str(e.value());
     if (!msg.empty()) problem += ": " + msg;
-    tb = py::str(Helpers()["format_exception"](e.type(), e.value(), e.trace()));
+    tb = py::str(LoaderFunctions()["format_exception"](e.type(), e.value(), e.trace()));
   } catch (const py::error_already_set&) {
     problem = e.what();
   }
@@ -215,7 +215,7 @@ class Watchdog {
 PyController::PyController(std::string name, double timeout_s) : name_(std::move(name)), timeout_s_(timeout_s) {
   if (!(timeout_s > 0) || !std::isfinite(timeout_s))
     throw std::invalid_argument(name_ + ": timeout_s = " + std::to_string(timeout_s) + ": must be a number > 0 [s]");
-  watchdog_ = std::make_unique<Watchdog>(Helpers()["ControllerTimeout"]);
+  watchdog_ = std::make_unique<Watchdog>(LoaderFunctions()["ControllerTimeout"]);
 }
 
 PyController::PyController(py::object object, std::string name, double timeout_s)
@@ -279,7 +279,7 @@ py::object PyController::Call(const char* method, bool optional, Args&&... args)
   } catch (py::error_already_set& e) {
     const bool fired = watchdog_->Disarm();
     auto [problem, tb] = Describe(e);
-    if (fired && e.matches(Helpers()["ControllerTimeout"]))
+    if (fired && e.matches(LoaderFunctions()["ControllerTimeout"]))
       problem = "exceeded timeout_s = " + Seconds(timeout_s_) + " (interrupted after " +
                 Seconds(std::chrono::duration<double>(Clock::now() - t0).count()) + ")";
     else
@@ -420,7 +420,7 @@ ctrl::Diagnostics PyController::DiagnosticsFrom(const char* method, const py::ha
 }
 
 std::string PythonSourceFile(const py::handle& object) {
-  return py::str(Helpers()["source_file"](object));
+  return py::str(LoaderFunctions()["source_file"](object));
 }
 
 std::string DescribePythonObject(const py::handle& object) {
@@ -445,7 +445,7 @@ std::unique_ptr<PyController> InstantiatePythonClass(const py::object& cls, cons
   const double timeout = TimeoutOption(options, name);
   py::dict opts = OptionsToDict(options);
   try {
-    if (py::bool_(Helpers()["wants_info"](cls))) return PyController::Deferred(cls, opts, name, timeout);
+    if (py::bool_(LoaderFunctions()["wants_info"](cls))) return PyController::Deferred(cls, opts, name, timeout);
     return std::make_unique<PyController>(cls(opts), name, timeout);
   } catch (py::error_already_set& e) {
     const auto [problem, tb] = Describe(e);
@@ -460,7 +460,7 @@ std::unique_ptr<PyController> LoadPythonController(const std::string& script, co
   TimeoutOption(options, who);  // a bad value fails before the script runs
   py::object cls;
   try {
-    cls = Helpers()["load_class"](script, class_name);
+    cls = LoaderFunctions()["load_class"](script, class_name);
   } catch (py::error_already_set& e) {
     const auto [problem, tb] = Describe(e);
     throw std::invalid_argument(who + ": cannot load it: " + problem + (tb.empty() ? "" : "\n" + tb));

@@ -1,4 +1,4 @@
-// Test helper: one episode of a shipped scenario through RunEpisode, in a scratch folder that
+// Test fixture: one episode of a shipped scenario through RunEpisode, in a scratch folder that
 // is removed afterwards (no plots, no figures), for the acceptance regressions
 // (test_rope_slip, test_large_rotation). Needs SOFTBENCH_ASSETS_DIR.
 #pragma once

@@ -1,4 +1,4 @@
-// The perf kernels (perf.h): the timing helper and the per-stage runs on the synthetic sheet.
+// The perf kernels (perf.h): the timing function and the per-stage runs on the synthetic sheet.
 // Real properties only (stage set, sizes, finiteness, errors); never a timing threshold.
 #include <catch2/catch.hpp>
 #include <cmath>

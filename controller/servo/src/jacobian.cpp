@@ -1,4 +1,4 @@
-// Registry, shared helpers and option validation for the Jacobian variants.
+// Registry, shared functions and option validation for the Jacobian variants.
 #include "softbench/servo/jacobian.h"
 
 #include <Eigen/QR>

@@ -1,5 +1,5 @@
 #pragma once
-// Internal: the per-thread OSMesa context and small GL helpers. Only src/*.cpp include this
+// Internal: the per-thread OSMesa context and small GL utilities. Only src/*.cpp include this
 // (GL types never reach the public headers).
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>

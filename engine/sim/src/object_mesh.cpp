@@ -11,7 +11,7 @@
 namespace sb::sim {
 namespace {
 
-// ---- tet helpers ---------------------------------------------------------------------
+// ---- tet construction -------------------------------------------------------------------
 
 // Swaps two vertices of every negatively oriented tet: Bullet's deformable solver explodes
 // on det(Dm) < 0 (docs/engine.md).

@@ -1,4 +1,4 @@
-// Node partition helpers/validation, grasp matrix (eq. 26–28) against SE(3) finite
+// Node partition functions and validation, grasp matrix (eq. 26–28) against SE(3) finite
 // differences, Jacobian registry.
 #include <catch2/catch.hpp>
 

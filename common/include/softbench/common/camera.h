@@ -1,5 +1,5 @@
 #pragma once
-/// Pinhole camera intrinsics and pose helpers (shared by the renderer, the tracker's
+/// Pinhole camera intrinsics and pose functions (shared by the renderer, the tracker's
 /// visibility test and the bench).
 /// Convention: OpenCV / librealsense. Camera frame C: x right, y down, z forward (optical axis).
 /// Pixel (0,0) is the *centre* of the top-left pixel; u = fx·X/Z + cx, v = fy·Y/Z + cy.

@@ -1,5 +1,5 @@
 #pragma once
-/// Small SE(3) helpers shared by the baseline controllers, in the Twist convention of
+/// Small SE(3) functions shared by the baseline controllers, in the Twist convention of
 /// softbench/common/geometry.h (v of the gripper origin and ω, both in the world frame W, [v; ω]).
 #include <vector>
 

@@ -198,7 +198,7 @@ using MeasureServoed = std::function<Points(const std::vector<Isometry3>& X_WG)>
 JacobianResult GripperFiniteDifferences(const std::vector<Isometry3>& X_WG, int num_servoed, double step,
                                         double rot_step, const MeasureServoed& measure);
 
-// ---- helpers shared by the variants (and useful to providers outside this module) ----
+// ---- functions shared by the variants (and useful to providers outside this module) ----
 
 /// Fills sigma_min/max of J_sp and sets kNonFinite / kSingular (sigma_min <= 1e-10·sigma_max
 /// or sigma_max == 0) on an kOk result.

@@ -16,6 +16,6 @@ TriangleMesh MakePlane(double size_x, double size_y, int nx = 1, int ny = 1);
 TriangleMesh MakeSphere(double radius, int rings = 16, int segments = 32);
 
 /// Throws std::invalid_argument if a size is not finite and > 0 or a count is too small
-/// (these helpers call it).
+/// (these functions call it).
 
 }  // namespace sb::render
