@@ -142,7 +142,7 @@ void EpisodeRunner::Setup() {
     recording_->Begin(s_, info_);
   }
   if (ctrl_) {
-    if (auto* a = dynamic_cast<arap::ArapController*>(ctrl_.get()); a && s_.servo.jacobian == "sim") {
+    if (auto* a = dynamic_cast<arap::ArapController*>(ctrl_.get()); a && servo::JacobianHas(s_.servo.jacobian, servo::kRunnerProvided)) {
       // The simulator's own Jacobian: finite differences on clones of the ground truth with
       // the model stiffness (sim_jacobian.h); privileged, read-only.
       const SimJacobianOptions jo = SimJacobianOptionsFor(s_.servo);

@@ -1,4 +1,5 @@
 #include "episode_scene.h"
+#include "softbench/controller/jacobian_variants.h"
 
 #include <chrono>
 
@@ -66,7 +67,7 @@ void ResolveEngineDefaults(Scenario* s) {
   o.position = A(c);
   if (s->sim.dt <= 0) s->sim.dt = sim::WorldOptions{}.dt;
   // Auto: the sim Jacobian costs 1 + 12·m settles, so it is reused for 20 frames (2/3 s).
-  if (s->servo.jacobian_every == 0) s->servo.jacobian_every = s->servo.jacobian == "sim" ? 20 : 1;
+  if (s->servo.jacobian_every == 0) s->servo.jacobian_every = (servo::JacobianHas(s->servo.jacobian, servo::kRunnerProvided) ? 20 : 1);
 }
 
 Scene::Scene(const Scenario& s) : s_(s) {

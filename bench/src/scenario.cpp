@@ -124,7 +124,7 @@ void Describe(Ar& ar, ServoSpec& s) {
   ar.Field("sim_settle_tolerance", s.sim_settle_tolerance, PositiveAtMost(0.01));
   ar.Field("sim_settle_max_time", s.sim_settle_max_time, PositiveAtMost(600.0));
   ar.Elements("probe_jacobians", s.probe_jacobians, yamlio::Check<std::string>([](const std::string& v) {
-                return (!servo::FindJacobianVariant(v) || v == "sim") ? "a registered Jacobian variant other than sim" : "";
+                return (!servo::FindJacobianVariant(v) || servo::JacobianHas(v, servo::kRunnerProvided)) ? "a registered Jacobian variant other than sim" : "";
               }));
 }
 

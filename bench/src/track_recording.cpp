@@ -2,6 +2,7 @@
 // controller's tracking, call for call as the episode runner made them (Begin, OnGrasp,
 // Observe per frame, OnDesiredShape), so a recording of a simulated run reproduces the live
 // tracked lattice bit for bit (tests/bench/test_recording.cpp).
+#include "softbench/controller/jacobian_variants.h"
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -222,7 +223,7 @@ int TrackCommand(const TrackCommandOptions& o) {
   // The controller's settings: the scenario keys it is built from. The tracker runs without
   // the servo, so the simulator's Jacobian (which needs the engine) is not wanted here.
   Scenario s = LoadScenario((rec / kScenarioFile).string());
-  if (s.servo.jacobian == "sim") s.servo.jacobian = ServoSpec{}.jacobian;
+  if (servo::JacobianHas(s.servo.jacobian, servo::kRunnerProvided)) s.servo.jacobian = ServoSpec{}.jacobian;
   auto ctrl = MakeArapController(s);
   auto* arap = dynamic_cast<arap::ArapController*>(ctrl.get());
   const int grippers = static_cast<int>(s.grippers.size());

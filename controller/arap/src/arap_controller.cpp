@@ -1,4 +1,5 @@
 #include "softbench/arap/arap_controller.h"
+#include "softbench/controller/jacobian_variants.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,18 +18,18 @@ void ArapOptions::Validate() const {
         fmt::format("tracking.linear_correspondence_rounds = {}: must be >= 1", linear_correspondence_rounds));
   if (nodes_per_gripper < 1)
     throw std::invalid_argument(fmt::format("nodes_per_gripper = {}: must be >= 1", nodes_per_gripper));
-  if (servo.jacobian == "sim" && !jacobian_factory)
+  if (servo::JacobianHas(servo.jacobian, servo::kRunnerProvided) && !jacobian_factory)
     throw std::invalid_argument("servo.jacobian = sim: needs the bench's simulator Jacobian (no provider given)");
   servo.Validate("servo");
   const std::vector<std::string> known = servo::JacobianNames();
   for (size_t i = 0; i < probe_jacobians.size(); ++i)
-    if (probe_jacobians[i] == "sim" || std::find(known.begin(), known.end(), probe_jacobians[i]) == known.end())
+    if (servo::JacobianHas(probe_jacobians[i], servo::kRunnerProvided) || std::find(known.begin(), known.end(), probe_jacobians[i]) == known.end())
       throw std::invalid_argument(fmt::format("servo.probe_jacobians[{}] = {}: must be a Jacobian variant other than sim",
                                               i, probe_jacobians[i]));
 }
 
 ArapController::ArapController(ArapOptions options) : opt_(std::move(options)) {
-  if (opt_.servo.jacobian != "sim") opt_.Validate();  // the sim provider is attached after construction
+  if (!servo::JacobianHas(opt_.servo.jacobian, servo::kRunnerProvided)) opt_.Validate();  // the sim provider is attached after construction
   wanted_ = opt_.planner_targets;
   std::sort(wanted_.begin(), wanted_.end());
 }
@@ -117,7 +118,7 @@ void ArapController::OnDesiredShape() {
 void ArapController::OnServoStart() {
   while (snapshots_.size() < wanted_.size()) snapshots_.push_back(tracker_->LatticeShape());
   partition_ = servo::MakePartition(*model_, gripped_, servo::Without(servoed_, gripped_));
-  if (opt_.servo.jacobian == "sim")
+  if (servo::JacobianHas(opt_.servo.jacobian, servo::kRunnerProvided))
     servo_.emplace(*model_, *partition_, opt_.servo, opt_.jacobian_factory(*model_, *partition_));
   else
     servo_.emplace(*model_, *partition_, opt_.servo);

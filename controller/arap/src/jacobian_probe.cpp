@@ -1,4 +1,5 @@
 #include "softbench/arap/jacobian_probe.h"
+#include "softbench/controller/jacobian_variants.h"
 
 #include <cmath>
 #include <limits>
@@ -13,7 +14,7 @@ JacobianProbe::JacobianProbe(const std::vector<std::string>& names, const lattic
                              const servo::NodePartition& partition, const servo::ServoOptions& options)
     : names_(names) {
   for (const auto& n : names_) {
-    if (n == "sim")
+    if (servo::JacobianHas(n, servo::kRunnerProvided))
       throw std::invalid_argument("servo.probe_jacobians = sim: not available as a probe (needs the simulator)");
     providers_.push_back(servo::MakeJacobian(n, model, partition, options.jacobian_options));
   }
